@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(chicane VERSION 0.1.0 LANGUAGES CXX)
+
+# chicane: model-based control research platform for the IAC AV-24.
+# Data flow: estimation -> planning -> control -> supervisor -> actuation; sim closes the loop
+# through the same actuation layer. Each top-level folder is one library.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CHICANE_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(CHICANE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CHICANE_BUILD_TESTS "Build the unit and closed-loop tests" ON)
+option(CHICANE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(CHICANE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ChicaneDependencies)
+include(ChicaneTargets)
+
+# Absolute path of the repository's data/ and config/ folders, compiled into the programs so the
+# embedded defaults are found from any working directory.
+set(CHICANE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(CHICANE_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(models)
+add_subdirectory(actuation)
+add_subdirectory(estimation)
+add_subdirectory(planning)
+add_subdirectory(control)
+add_subdirectory(sim)
+add_subdirectory(identification)
+add_subdirectory(experiments)
+add_subdirectory(apps)
+if(CHICANE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# control/: library target added with its first sources (see docs/architecture.md).

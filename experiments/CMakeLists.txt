@@ -1,0 +1,1 @@
+# experiments/: library target added with its first sources (see docs/architecture.md).

@@ -1,0 +1,1 @@
+# sim/: library target added with its first sources (see docs/architecture.md).

@@ -1,0 +1,6 @@
+# One GoogleTest program per module folder, mirroring the source tree.
+foreach(module models sim actuation estimation planning control identification experiments apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

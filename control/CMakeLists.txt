@@ -1,1 +1,5 @@
-# control/: library target added with its first sources (see docs/architecture.md).
+# control/: the Controller interface, pure pursuit, speed PID, gear shifting, the baseline, the NMPC,
+# and the safety supervisor.
+chicane_library(chicane_control
+  SOURCES command.cpp
+  DEPS chicane_models)

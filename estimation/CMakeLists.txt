@@ -1,1 +1,2 @@
-# estimation/: library target added with its first sources (see docs/architecture.md).
+# estimation/: the StateEstimate the controllers consume; dead reckoning first, the ESKF later.
+chicane_library(chicane_estimation DEPS chicane_models)

@@ -1,3 +1,4 @@
 chicane_test(models_test
-  SOURCES vehicle_params_test.cpp single_track_smoke_test.cpp
+  SOURCES vehicle_params_test.cpp steady_state_test.cpp tyre_powertrain_test.cpp derivatives_test.cpp
+          commonroad_test.cpp
   DEPS chicane_models)

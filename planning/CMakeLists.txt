@@ -1,1 +1,5 @@
-# planning/: library target added with its first sources (see docs/architecture.md).
+# planning/: tracks, the offline minimum-curvature raceline with its speed profile, and the
+# online planner that turns the active raceline into the controllers' LocalPath.
+chicane_library(chicane_planning
+  SOURCES csv_table.cpp geometry.cpp track.cpp
+  DEPS chicane_models Eigen3::Eigen PkgConfig::IPOPT chicane_geographiclib)

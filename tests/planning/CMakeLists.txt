@@ -1,0 +1,3 @@
+chicane_test(planning_test
+  SOURCES track_test.cpp
+  DEPS chicane_planning)

@@ -16,7 +16,7 @@ using AutoDiff = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
 inline double ValueOf(double x) { return x; }
 template <typename Der>
 double ValueOf(const Eigen::AutoDiffScalar<Der>& x) {
-  return x.value();
+  return ValueOf(x.value());  // recursive, so nested AutoDiff (second derivatives) reduces to double
 }
 
 namespace math {
@@ -32,8 +32,21 @@ inline double atan(double x) { return std::atan(x); }
 /// Eigen 3.4's AutoDiffScalar has no atan; atan2(x, 1) carries the same derivative 1/(1+x^2).
 template <typename Der>
 Eigen::AutoDiffScalar<Der> atan(const Eigen::AutoDiffScalar<Der>& x) {
-  using std::atan;
-  Eigen::AutoDiffScalar<Der> r(atan(x.value()), x.derivatives() / (1.0 + x.value() * x.value()));
+  using Real = typename Eigen::AutoDiffScalar<Der>::Real;
+  const Real& v = x.value();
+  // Recursing through math::atan lets the value itself be an AutoDiff (nested second derivatives).
+  Eigen::AutoDiffScalar<Der> r(math::atan(v), x.derivatives() * Real(1.0 / (1.0 + v * v)));
+  return r;
+}
+
+/// tanh with the derivative written as 1 - tanh^2: Eigen's AutoDiff uses 1/cosh^2, whose own
+/// derivative is inf/inf = NaN at large arguments, which breaks nested (second-order) AutoDiff.
+inline double Tanh(double x) { return std::tanh(x); }
+template <typename Der>
+Eigen::AutoDiffScalar<Der> Tanh(const Eigen::AutoDiffScalar<Der>& x) {
+  using Real = typename Eigen::AutoDiffScalar<Der>::Real;
+  const Real t = math::Tanh(Real(x.value()));
+  Eigen::AutoDiffScalar<Der> r(t, x.derivatives() * Real(1.0 - t * t));
   return r;
 }
 

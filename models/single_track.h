@@ -105,6 +105,17 @@ void ComputeNormalLoads(const VehicleParams& p, const T& vx, const T& ax_mps2, c
   *rear_N = math::Max(T(weight * p.cg_to_front_axle_m / L + dr + transfer), min_load);
 }
 
+/// Axle slip angles from the body velocities at the CoG, the yaw rate and the road-wheel angle:
+/// alpha_f = delta - atan((vy + lf r) / vx), alpha_r = -atan((vy - lr r) / vx) [rad]. vx must be
+/// positive (ComputeStateDerivative floors it where the kinematic model takes over). Shared by the
+/// model and the identification, which computes slip angles from logged signals.
+template <typename T>
+void ComputeSlipAngles(const VehicleParams& p, const T& vx, const T& vy, const T& yaw_rate,
+                       const T& delta, T* front_rad, T* rear_rad) {
+  *front_rad = delta - math::atan(T((vy + p.cg_to_front_axle_m * yaw_rate) / vx));
+  *rear_rad = -math::atan(T((vy - p.cg_to_rear_axle_m * yaw_rate) / vx));
+}
+
 /// The state derivative x' = f(x, u, road). Writes the intermediate quantities to *out if given.
 /// Pure function of its arguments: no state, no allocation.
 template <typename T>
@@ -135,7 +146,7 @@ void ComputeStateDerivative(const VehicleParams& p, const StateVector<T>& x, con
   const T brake_r_target = math::Clamp(u.brake_rear_cmd_kPa, 0.0, p.brake_max_pressure_kPa);
 
   // Longitudinal forces demanded at each axle, before the friction limit.
-  const T direction = tanh(vx / 0.1);  // smooth sign: resistances vanish at standstill
+  const T direction = math::Tanh(T(vx / 0.1));  // smooth sign: resistances vanish at standstill
   PowertrainOutput<T> pt = ComputePowertrain(p, vx, x[kThrottle], u.gear, u.torque_cut);
   const T brake_force_f = x[kBrakeFront] * p.brake_torque_gain_front_Nm_per_kPa / p.tyre_front.radius_m;
   const T brake_force_r = x[kBrakeRear] * p.brake_torque_gain_rear_Nm_per_kPa / p.tyre_rear.radius_m;
@@ -151,8 +162,8 @@ void ComputeStateDerivative(const VehicleParams& p, const StateVector<T>& x, con
 
   // Slip angles; the forward speed is floored where the kinematic model has taken over.
   const T vx_slip = math::Max(vx, 0.5 * p.kinematic_blend_low_mps + 0.5);
-  const T alpha_f = delta - math::atan(T((vy + lf * r) / vx_slip));
-  const T alpha_r = -math::atan(T((vy - lr * r) / vx_slip));
+  T alpha_f, alpha_r;
+  ComputeSlipAngles(p, vx_slip, vy, r, delta, &alpha_f, &alpha_r);
 
   // Tyre forces with the friction ellipse.
   const AxleForces<T> ff = ComputeAxleForces(p.tyre_front, fz_f, alpha_f, fx_f_demand, road.friction_scale);
@@ -177,7 +188,7 @@ void ComputeStateDerivative(const VehicleParams& p, const StateVector<T>& x, con
   const T r_kin = vx * tan_d / L;
   const T vy_kin = lr * r_kin;
   const T r_kin_dot = (vx_dot_kin * tan_d + vx * sec2_d * steer_rate) / L;
-  const T relax = 1.0 / p.kinematic_relaxation_time_s;
+  const T relax = T(1.0 / p.kinematic_relaxation_time_s);
   const T r_dot_kin = r_kin_dot + relax * (r_kin - r);
   const T vy_dot_kin = lr * r_kin_dot + relax * (vy_kin - vy);
   const T w = math::SmoothStep(vx, p.kinematic_blend_low_mps, p.kinematic_blend_high_mps);

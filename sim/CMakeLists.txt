@@ -1,1 +1,10 @@
-# sim/: library target added with its first sources (see docs/architecture.md).
+# sim/: the simulated car (integrators over held inputs, gearbox, actuator dead time, sensors),
+# the multi-rate scheduler and the open-loop manoeuvres. See sim/plant.h for the API.
+chicane_library(chicane_sim
+  SOURCES integrator.cpp plant.cpp
+  DEPS chicane_models SUNDIALS::arkode SUNDIALS::cvode)
+
+add_subdirectory(bench)
+
+# The Raptor emulator (sim/raptor_emulator.*) adds its sources here when present.
+include(raptor_emulator.cmake OPTIONAL)

@@ -1,0 +1,1 @@
+# Benchmarks of the simulator (Google Benchmark; not run by ctest).

@@ -1,1 +1,11 @@
-# actuation/: library target added with its first sources (see docs/architecture.md).
+# actuation/: DBC codec, Raptor interface (typed commands/reports, counters, ct_state), transports,
+# candump logs. Depends on nothing above it (no models/, no control/).
+chicane_library(chicane_actuation
+  SOURCES dbc.cpp signal_codec.cpp dbc_codec.cpp
+  DEPS yaml-cpp Threads::Threads)
+if(CHICANE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CHICANE_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_subdirectory(fuzz)
+endif()

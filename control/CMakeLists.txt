@@ -1,5 +1,6 @@
 # control/: the Controller interface, pure pursuit, speed PID, gear shifting, the baseline, the NMPC,
 # and the safety supervisor.
 chicane_library(chicane_control
-  SOURCES command.cpp
-  DEPS chicane_models)
+  SOURCES command.cpp pid.cpp pure_pursuit.cpp longitudinal_controller.cpp gear_shifter.cpp
+          baseline_controller.cpp yaml_section.cpp controller_config.cpp
+  DEPS chicane_models chicane_estimation yaml-cpp)

@@ -1,0 +1,3 @@
+chicane_test(control_test
+  SOURCES pure_pursuit_test.cpp longitudinal_test.cpp baseline_controller_test.cpp
+  DEPS chicane_control)

@@ -5,11 +5,75 @@
 #include <exception>
 #include <iostream>
 
+#include "apps/raceline_command.h"
+
+#include "apps/maneuver_command.h"
+
 int main(int argc, char** argv) {
   CLI::App app{"chicane: model-based control research platform for the IAC AV-24"};
   app.require_subcommand(1);
   auto* version = app.add_subcommand("version", "Print the chicane version");
   version->callback([] { std::cout << "chicane " << CHICANE_VERSION << "\n"; });
+
+  chicane::apps::RacelineCommandOptions raceline;
+  auto* rl = app.add_subcommand("raceline", "Minimum-curvature raceline with speed profile from a track file");
+  rl->add_option("--track", raceline.track_file, "Centre line CSV (x_m,y_m,w_tr_right_m,w_tr_left_m) or KML; default: data/tracks/IMS.csv");
+  rl->add_option("--left-bound", raceline.left_bound_file, "Left (inner when counter-clockwise) boundary CSV x_m,y_m[,elevation_m,bank_rad]");
+  rl->add_option("--right-bound", raceline.right_bound_file, "Right boundary CSV");
+  rl->add_option("--out", raceline.out_file, "Raceline CSV to write")->required();
+  rl->add_option("--vehicle", raceline.vehicle_file, "Vehicle file (default config/av24.yaml)");
+  rl->add_option("--step-m", raceline.step_m, "Point spacing [m]")->capture_default_str();
+  rl->add_option("--smoothing-sigma-m", raceline.smoothing_sigma_m, "Gaussian smoothing of the centre line [m]")->capture_default_str();
+  rl->add_option("--margin-m", raceline.safety_margin_m, "Distance kept from the bounds beyond half the car width [m]")->capture_default_str();
+  rl->add_option("--limit-fraction", raceline.limit_fraction, "Fraction of the friction, drive and brake limits")->capture_default_str();
+  rl->add_option("--v-max-mps", raceline.v_max_mps, "Speed cap [m/s]");
+  rl->add_option("--brake-limit-kPa", raceline.brake_pressure_limit_kPa, "Brake pressure the profile may use [kPa] (default: vehicle maximum)");
+  rl->add_option("--turn-bank-rad", raceline.turn_bank_rad, "Bank of the turns for tracks without banking [rad] (IMS default: 0.1606)");
+  auto* lat = rl->add_option("--origin-lat-deg", raceline.origin_latitude_deg, "KML: ENU origin latitude (default: first left point)");
+  rl->add_option("--origin-lon-deg", raceline.origin_longitude_deg, "KML: ENU origin longitude")->needs(lat);
+  rl->add_option("--origin-alt-m", raceline.origin_altitude_m, "KML: ENU origin altitude")->needs(lat);
+  rl->callback([&] {
+    raceline.kml_has_origin = lat->count() > 0;
+    chicane::apps::RunRacelineCommand(raceline);
+  });
+
+  int exit_code = 0;
+  chicane::apps::ManeuverCommandOptions maneuver_opts;
+  auto* maneuver = app.add_subcommand(
+      "maneuver",
+      "Run one open-loop manoeuvre of the AV-24 on the full model and print the result as JSON on stdout.\n"
+      "TYPE is one of: steady-state (constant speed and steering until yaw rate and vy settle; prints\n"
+      "yaw_rate_radps, lateral_accel_mps2, sideslip_rad, radius_m, front_slip_rad, rear_slip_rad, speed_mps),\n"
+      "step-steer, ramp-steer, sine-sweep (steering excitation at constant speed), coast-down (neutral,\n"
+      "from --speed), straight-line-acceleration (from standstill, upshifting at --upshift-rpm; prints\n"
+      "time_to_100kmph_s, shifts, top_speed_mps)");
+  maneuver->add_option("type", maneuver_opts.type, "Manoeuvre type (see above)")->required();
+  maneuver->add_option("--speed", maneuver_opts.speed_mps, "Held speed, or coast-down start speed [m/s]")
+      ->capture_default_str();
+  maneuver->add_option("--steer", maneuver_opts.steer_rad,
+                       "Road-wheel steering angle [rad]: steady-state value, step size, ramp end")
+      ->capture_default_str();
+  maneuver->add_option("--tyre", maneuver_opts.tyre, "Tyre model for both axles: linear | pacejka (default: vehicle file)");
+  maneuver->add_option("--vehicle", maneuver_opts.vehicle_file, "Vehicle YAML file (default: config/av24.yaml)");
+  maneuver->add_option("--sim-config", maneuver_opts.sim_file, "Simulator YAML file (default: config/sim.yaml)");
+  maneuver->add_option("--integrator", maneuver_opts.integrator, "arkode | cvode | rk4 (default: sim file, arkode)");
+  maneuver->add_option("--duration", maneuver_opts.duration_s,
+                       "Simulated time [s] (default per type: steady-state 60 max, step-steer 10, sine-sweep 30, "
+                       "coast-down 60, straight-line-acceleration 60)");
+  maneuver->add_option("--seed", maneuver_opts.seed, "Sensor noise seed (default: sim file)");
+  maneuver->add_option("--log", maneuver_opts.log_file, "Write the time series (one row per control step) to this CSV");
+  maneuver->add_option("--throttle", maneuver_opts.throttle_pct, "Acceleration throttle [%] (paper's limit 55)")
+      ->capture_default_str();
+  maneuver->add_option("--upshift-rpm", maneuver_opts.upshift_rpm, "Acceleration: upshift at this engine speed [rpm]")
+      ->capture_default_str();
+  maneuver->add_option("--step-time", maneuver_opts.step_time_s, "Step-steer step / ramp and sine start time [s]")
+      ->capture_default_str();
+  maneuver->add_option("--ramp-rate", maneuver_opts.ramp_rate_radps, "Ramp-steer rate [rad/s]")->capture_default_str();
+  maneuver->add_option("--amplitude", maneuver_opts.sine_amplitude_rad, "Sine-sweep amplitude [rad]")
+      ->capture_default_str();
+  maneuver->add_option("--f-start", maneuver_opts.sine_start_hz, "Sine-sweep start frequency [Hz]")->capture_default_str();
+  maneuver->add_option("--f-end", maneuver_opts.sine_end_hz, "Sine-sweep end frequency [Hz]")->capture_default_str();
+  maneuver->callback([&] { exit_code = chicane::apps::RunManeuverCommand(maneuver_opts, std::cout); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -18,5 +82,5 @@ int main(int argc, char** argv) {
     std::cerr << "chicane: error: " << e.what() << "\n";
     return 1;
   }
-  return 0;
+  return exit_code;
 }

@@ -56,11 +56,11 @@ struct ImuOptions {
 };
 struct WheelSpeedOptions {
   double rate_hz = 100.0;
-  double sigma_mps = 0.05;  ///< on each wheel's rolling speed, [0, 100]
+  double sigma_mps = 0.03;  ///< on each wheel's rolling speed, [0, 100]
 };
 struct SteeringSensorOptions {
   double rate_hz = 100.0;
-  double sigma_rad = 0.0005;  ///< on the road-wheel angle, [0, 1]
+  double sigma_rad = 0.0006;  ///< on the road-wheel angle, [0, 1]
 };
 struct EngineSensorOptions {
   double rate_hz = 100.0;

@@ -74,6 +74,24 @@ PowertrainOutput<T> ComputePowertrain(const VehicleParams& p, const T& vx, const
   return out;
 }
 
+/// Largest drive force at the rear contact patch at forward speed vx, over all gears at the given
+/// throttle (no shift in progress) [N]; writes the gear that gives it to *best_gear if not null.
+/// Zero beyond the rev limit in every gear. Used by the planner's speed profile.
+template <typename T>
+T MaxDriveForce(const VehicleParams& p, const T& vx, const T& throttle_pct, int* best_gear = nullptr) {
+  T best = ComputePowertrain(p, vx, throttle_pct, 1, false).wheel_force_N;
+  int gear = 1;
+  for (int g = 2; g <= p.num_gears(); ++g) {
+    const T f = ComputePowertrain(p, vx, throttle_pct, g, false).wheel_force_N;
+    if (ValueOf(f) > ValueOf(best)) {
+      best = f;
+      gear = g;
+    }
+  }
+  if (best_gear != nullptr) *best_gear = gear;
+  return best;
+}
+
 /// Discrete gearbox: a requested gear engages after shift_time_s, with the drive torque cut
 /// meanwhile. Updated by the simulator at control steps, never inside the ODE.
 struct GearboxState {

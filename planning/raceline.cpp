@@ -1,0 +1,137 @@
+#include "planning/raceline.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include "planning/csv_table.h"
+#include "planning/geometry.h"
+
+namespace chicane::planning {
+
+void ComputeGeometry(Raceline* r) {
+  Polyline p;
+  for (const RacelinePoint& q : r->points) p.emplace_back(q.x_m, q.y_m);
+  const std::vector<double> s = CumulativeLength(p);
+  std::vector<Vec2> tan, nor;
+  TangentsAndNormals(p, r->closed, &tan, &nor);
+  const std::vector<double> k = DiscreteCurvature(p, r->closed);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r->points[i].s_m = s[i];
+    r->points[i].psi_rad = std::atan2(tan[i].y(), tan[i].x());
+    r->points[i].kappa_radpm = k[i];
+  }
+  r->length_m = PolylineLength(p, r->closed);
+}
+
+void WriteRacelineCsv(const Raceline& r, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing");
+  std::fprintf(f, "x_m,y_m,v_ref_mps,s_m,kappa_radpm,psi_rad,ax_mps2,bank_rad\n");
+  for (const RacelinePoint& q : r.points) {
+    std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.8f,%.8f,%.5f,%.6f\n", q.x_m, q.y_m, q.v_ref_mps, q.s_m, q.kappa_radpm,
+                 q.psi_rad, q.ax_mps2, q.bank_rad);
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+Raceline LoadRacelineCsv(const std::string& path, bool closed) {
+  const CsvTable t = ReadNumericCsv(path, 3, 64);
+  if (t.header.empty()) throw std::runtime_error(path + ": a raceline CSV needs a header line (x_m,y_m,v_ref_mps,...)");
+  const int ix = ColumnIndex(t, "x_m"), iy = ColumnIndex(t, "y_m"), iv = ColumnIndex(t, "v_ref_mps");
+  if (ix < 0 || iy < 0 || iv < 0) throw std::runtime_error(path + ":1: header lacks x_m, y_m or v_ref_mps");
+  const int ib = ColumnIndex(t, "bank_rad");
+  Raceline r;
+  r.source = path;
+  r.closed = closed;
+  const std::size_t cols = t.header.size();
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const auto& row = t.rows[i];
+    const std::string at = path + ":" + std::to_string(t.lines[i]) + ": ";
+    if (row.size() != cols) {
+      throw std::runtime_error(at + "expected " + std::to_string(cols) + " columns, found " + std::to_string(row.size()));
+    }
+    RacelinePoint q;
+    q.x_m = row[static_cast<std::size_t>(ix)];
+    q.y_m = row[static_cast<std::size_t>(iy)];
+    q.v_ref_mps = row[static_cast<std::size_t>(iv)];
+    if (q.v_ref_mps < 0.0) throw std::runtime_error(at + "negative v_ref_mps");
+    if (ib >= 0) q.bank_rad = row[static_cast<std::size_t>(ib)];
+    if (!r.points.empty() && std::hypot(q.x_m - r.points.back().x_m, q.y_m - r.points.back().y_m) < 1e-3) {
+      throw std::runtime_error(at + "duplicate of the previous point");
+    }
+    r.points.push_back(q);
+  }
+  if (r.points.size() < 10) throw std::runtime_error(path + ": " + std::to_string(r.points.size()) + " points, at least 10 needed");
+  if (closed && std::hypot(r.points.back().x_m - r.points.front().x_m, r.points.back().y_m - r.points.front().y_m) < 1e-3) {
+    r.points.pop_back();
+  }
+  ComputeGeometry(&r);
+  const std::size_t n = r.points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = (i + 1) % n;
+    if (!closed && j == 0) break;
+    const double ds = j == 0 ? r.length_m - r.points[i].s_m : r.points[j].s_m - r.points[i].s_m;
+    r.points[i].ax_mps2 = (r.points[j].v_ref_mps * r.points[j].v_ref_mps - r.points[i].v_ref_mps * r.points[i].v_ref_mps) / (2.0 * ds);
+  }
+  return r;
+}
+
+std::string DefaultRacelineFile() { return models::SourceDir() + "/data/racelines/ims_raceline.csv"; }
+
+std::string RacelineGenerationResult::BriefReport() const {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "lap time estimate %.3f s over %.1f m (speed %.2f..%.2f m/s); max curvature %.5f 1/m "
+                "(centre line %.5f, smoothed %.5f); min distance to the bounds %.3f m",
+                speed.lap_time_s, raceline.length_m, speed.v_min_mps, speed.v_top_mps, geometry.kappa_max_raceline_radpm,
+                geometry.kappa_max_centre_radpm, geometry.kappa_max_reference_radpm, min_distance_to_bounds_m);
+  return std::string(buf) + "\n" + geometry.BriefReport();
+}
+
+RacelineGenerationResult GenerateRaceline(const Track& track_in, const models::VehicleParams& params,
+                                          const RacelineGenerationOptions& o) {
+  Track track = track_in;
+  if (std::isfinite(o.turn_bank_rad) && !track.has_bank) {
+    AssignTurnBanking(o.turn_bank_rad, o.turn_kappa_threshold_radpm, o.bank_transition_m, &track);
+  }
+  RacelineGenerationResult res;
+  res.geometry = OptimizeMinCurvature(track, o.geometry);
+  if (res.geometry.status == MinCurvatureResult::Status::kFailed) return res;
+  Raceline& r = res.raceline;
+  r.source = track.source;
+  r.closed = track.closed;
+  for (std::size_t i = 0; i < res.geometry.path.size(); ++i) {
+    RacelinePoint q;
+    q.x_m = res.geometry.path[i].x();
+    q.y_m = res.geometry.path[i].y();
+    q.bank_rad = res.geometry.track.points[i].bank_rad;
+    r.points.push_back(q);
+  }
+  ComputeGeometry(&r);
+  std::vector<double> s, k, b;
+  for (const RacelinePoint& q : r.points) {
+    s.push_back(q.s_m);
+    k.push_back(q.kappa_radpm);
+    b.push_back(q.bank_rad);
+  }
+  const SpeedLimits limits(params, o.speed);
+  res.speed = ComputeSpeedProfile(limits, s, k, b, r.closed, r.length_m - s.back());
+  if (res.speed.status != SpeedProfileResult::Status::kOk) return res;
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    r.points[i].v_ref_mps = res.speed.v_mps[i];
+    r.points[i].ax_mps2 = res.speed.ax_mps2[i];
+  }
+  double dmin = std::numeric_limits<double>::infinity();
+  for (const RacelinePoint& q : r.points) {
+    const Vec2 p(q.x_m, q.y_m);
+    dmin = std::min({dmin, DistanceToPolyline(p, track.left_bound, track.closed),
+                     DistanceToPolyline(p, track.right_bound, track.closed)});
+  }
+  res.min_distance_to_bounds_m = dmin;
+  return res;
+}
+
+}  // namespace chicane::planning

@@ -1,0 +1,75 @@
+// config/sim.yaml loader: the shipped file loads; bad files fail naming file, line and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "sim/sim_config.h"
+
+namespace chicane::sim {
+namespace {
+
+std::string DefaultText() {
+  std::ifstream in(DefaultSimConfigFile());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    LoadSimConfigFromString(text, "test.yaml");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SimConfigTest, ShippedFileLoadsWithTheDocumentedDefaults) {
+  const SimConfig c = LoadSimConfig(DefaultSimConfigFile());
+  EXPECT_DOUBLE_EQ(c.controller_rate_hz, 50.0);
+  EXPECT_EQ(c.plant.integrator.type, IntegratorType::kArkodeErk);
+  EXPECT_DOUBLE_EQ(c.plant.steering_dead_time_s, 0.04);
+  EXPECT_DOUBLE_EQ(c.plant.brake_dead_time_s, 0.04);
+  EXPECT_DOUBLE_EQ(c.plant.min_command_period_s, 0.02);
+  // The struct defaults are the file's values, so code that builds options without the file
+  // simulates the same car.
+  const PlantOptions d;
+  EXPECT_DOUBLE_EQ(c.plant.imu.rate_hz, d.imu.rate_hz);
+  EXPECT_DOUBLE_EQ(c.plant.gnss.position_sigma_m, d.gnss.position_sigma_m);
+  EXPECT_DOUBLE_EQ(c.plant.wheel_speed.sigma_mps, d.wheel_speed.sigma_mps);
+  EXPECT_DOUBLE_EQ(c.plant.steering_sensor.sigma_rad, d.steering_sensor.sigma_rad);
+  EXPECT_DOUBLE_EQ(c.plant.engine_sensor.speed_sigma_rpm, d.engine_sensor.speed_sigma_rpm);
+  EXPECT_EQ(c.plant.seed, d.seed);
+  EXPECT_DOUBLE_EQ(c.plant.integrator.rtol, d.integrator.rtol);
+}
+
+TEST(SimConfigTest, ErrorsNameFileLineAndKey) {
+  const std::string text = DefaultText();
+  std::string e = ErrorOf(Replace(text, "  brake_s: 0.04", "  brake_s: -1"));
+  EXPECT_NE(e.find("test.yaml:15:"), std::string::npos) << e;  // the brake_s line
+  EXPECT_NE(e.find("dead_time.brake_s"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "  imu:\n", "  imu:\n    bogus_hz: 3\n"));
+  EXPECT_NE(e.find("sensors.imu.bogus_hz"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "    sigma_mps: 0.03", ""));
+  EXPECT_NE(e.find("sensors.wheel_speed.sigma_mps"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "type: arkode", "type: euler"));
+  EXPECT_NE(e.find("integrator.type"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "rtol: 1.0e-6", "rtol: .nan"));
+  EXPECT_NE(e.find("integrator.rtol"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "seed: 1 ", "seed: 1.5 "));
+  EXPECT_NE(e.find("sensors.seed"), std::string::npos) << e;
+  EXPECT_THROW(LoadSimConfig("/nonexistent/sim.yaml"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace chicane::sim

@@ -1,7 +1,8 @@
 # actuation/: DBC codec, Raptor interface (typed commands/reports, counters, ct_state), transports,
 # candump logs. Depends on nothing above it (no models/, no control/).
 chicane_library(chicane_actuation
-  SOURCES dbc.cpp signal_codec.cpp dbc_codec.cpp
+  SOURCES dbc.cpp signal_codec.cpp dbc_codec.cpp raptor_types.cpp raptor_config.cpp ct_state_machine.cpp
+          raptor_bus_map.cpp raptor_interface.cpp
   DEPS yaml-cpp Threads::Threads)
 if(CHICANE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -1,0 +1,277 @@
+#include "actuation/raptor_interface.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace chicane::actuation {
+
+namespace {
+
+constexpr double kKphToMps = 1.0 / 3.6;
+constexpr double kMphToMps = 0.44704;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+std::size_t I(CommandField f) { return static_cast<std::size_t>(f); }
+std::size_t I(ReportField f) { return static_cast<std::size_t>(f); }
+
+TrackFlag MapTrackFlag(const FlagNumbering& n, int raw) {
+  if (raw == n.track_red) return TrackFlag::kRed;
+  if (raw == n.track_orange) return TrackFlag::kOrange;
+  if (raw == n.track_yellow) return TrackFlag::kYellow;
+  if (raw == n.track_green) return TrackFlag::kGreen;
+  return TrackFlag::kUnknown;
+}
+
+VehicleFlag MapVehicleFlag(const FlagNumbering& n, int raw) {
+  if (raw == n.vehicle_none) return VehicleFlag::kNone;
+  if (raw == n.vehicle_black) return VehicleFlag::kBlack;
+  if (raw == n.vehicle_checkered) return VehicleFlag::kCheckered;
+  if (raw == n.vehicle_purple) return VehicleFlag::kPurple;
+  return VehicleFlag::kUnknown;
+}
+
+std::vector<std::string> TxMessages(const RaptorCanConfig& c) {
+  std::vector<std::string> m = MessagesOf(c.commands);
+  if (std::find(m.begin(), m.end(), c.heartbeat_message) == m.end()) m.push_back(c.heartbeat_message);
+  return m;
+}
+
+const RaptorInterfaceOptions& Checked(const RaptorInterfaceOptions& o) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::runtime_error("RaptorInterfaceOptions: " + error);
+  return o;
+}
+
+}  // namespace
+
+const char* ToString(ExecutionStatus s) {
+  switch (s) {
+    case ExecutionStatus::kOk: return "ok";
+    case ExecutionStatus::kNotDriving: return "not_driving";
+    case ExecutionStatus::kNoFeedback: return "no_feedback";
+    case ExecutionStatus::kMismatch: return "mismatch";
+    case ExecutionStatus::kHeartbeatLost: return "heartbeat_lost";
+    case ExecutionStatus::kRaptorEmergency: return "raptor_emergency";
+  }
+  return "?";
+}
+
+bool RaptorInterfaceOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error != nullptr) *error = m;
+    return false;
+  };
+  if (!(steering_ratio > 0.0) || !std::isfinite(steering_ratio)) return fail("steering_ratio must be > 0 (from the vehicle file)");
+  if (!(max_steering_wheel_deg > 0.0)) return fail("max_steering_wheel_deg must be > 0");
+  if (!(max_throttle_pct >= 0.0 && max_throttle_pct <= 100.0)) return fail("max_throttle_pct must be in [0, 100]");
+  if (!(max_brake_kPa > 0.0)) return fail("max_brake_kPa must be > 0");
+  if (max_gear < 0) return fail("max_gear must be >= 0");
+  if (!(steering_tolerance_deg > 0.0 && brake_tolerance_kPa > 0.0 && throttle_tolerance_pct > 0.0))
+    return fail("tolerances must be > 0");
+  if (!(mismatch_time_s >= 0.0) || !(feedback_timeout_s > 0.0)) return fail("check times must be positive");
+  return true;
+}
+
+RaptorInterface::RaptorInterface(const RaptorCanConfig& config, const RaptorInterfaceOptions& options)
+    : config_(config), options_(Checked(options)), tx_(config_, TxMessages(config_)), rx_(config_, MessagesOf(config_.reports)) {
+  for (std::size_t i = 0; i < kNumCommandFields; ++i) cmd_[i] = tx_.Bind(config_.commands[i]);
+  for (std::size_t i = 0; i < kNumReportFields; ++i) rep_[i] = rx_.Bind(config_.reports[i]);
+  split_brake_ = cmd_[I(CommandField::kBrakeRear_kPa)].valid();
+  for (std::size_t i = 0; i < tx_.size(); ++i)
+    if (tx_.codec(i).message().name == config_.heartbeat_message) heartbeat_index_ = i;
+  tx_.Set(cmd_[I(CommandField::kVehicleNumber)], options_.vehicle_number);
+  tx_.Set(cmd_[I(CommandField::kCtState)], static_cast<double>(ct_.state()));
+}
+
+CommandStatus RaptorInterface::SetCommand(const RaptorCommand& c) noexcept {
+  CommandStatus status = CommandStatus::kOk;
+  const bool finite = std::isfinite(c.steering_road_wheel_rad) && std::isfinite(c.throttle_pct) &&
+                      std::isfinite(c.brake_front_kPa) && std::isfinite(c.brake_rear_kPa);
+  SentCommand s;
+  if (!finite) {
+    s.steering_wheel_deg = last_steering_wheel_deg_;
+    s.throttle_pct = 0.0;
+    s.brake_front_kPa = options_.max_brake_kPa;
+    s.brake_rear_kPa = options_.max_brake_kPa;
+    s.gear = intended_.gear;
+    status = CommandStatus::kInvalid;
+  } else {
+    const double max_road_rad = options_.max_steering_wheel_deg / options_.steering_ratio / kDegPerRad;
+    const double road = std::clamp(c.steering_road_wheel_rad, -max_road_rad, max_road_rad);
+    s.steering_wheel_deg = road * kDegPerRad * options_.steering_ratio;
+    s.throttle_pct = std::clamp(c.throttle_pct, 0.0, options_.max_throttle_pct);
+    s.brake_front_kPa = std::clamp(c.brake_front_kPa, 0.0, options_.max_brake_kPa);
+    s.brake_rear_kPa = std::clamp(c.brake_rear_kPa, 0.0, options_.max_brake_kPa);
+    s.gear = std::clamp(c.gear, 0, options_.max_gear);
+    if (road != c.steering_road_wheel_rad || s.throttle_pct != c.throttle_pct || s.brake_front_kPa != c.brake_front_kPa ||
+        s.brake_rear_kPa != c.brake_rear_kPa || s.gear != c.gear)
+      status = CommandStatus::kClamped;
+    last_steering_wheel_deg_ = s.steering_wheel_deg;
+  }
+  intended_ = s;
+  tx_.Set(cmd_[I(CommandField::kSteeringWheel_deg)], s.steering_wheel_deg);
+  tx_.Set(cmd_[I(CommandField::kThrottle_pct)], s.throttle_pct);
+  tx_.Set(cmd_[I(CommandField::kBrakeFront_kPa)], s.brake_front_kPa);
+  tx_.Set(cmd_[I(CommandField::kBrakeRear_kPa)], s.brake_rear_kPa);
+  tx_.Set(cmd_[I(CommandField::kGear)], static_cast<double>(s.gear));
+  return status;
+}
+
+DecodeStatus RaptorInterface::OnFrame(const CanFrame& frame) noexcept {
+  DecodeStatus status = DecodeStatus::kOk;
+  const int m = rx_.Decode(frame, &status);
+  if (m < 0) return status;
+  report_.t_last_rx_s = frame.t_s;
+  auto updated = [&](ReportField f) { return rep_[I(f)].valid() && rep_[I(f)].message == m; };
+  auto get = [&](ReportField f) { return rx_.Get(rep_[I(f)]); };
+  auto get_int = [&](ReportField f) { return static_cast<int>(std::lround(rx_.Get(rep_[I(f)]))); };
+  if (updated(ReportField::kWheelSpeedFL_kph)) {
+    report_.wheel_speed_FL_mps = get(ReportField::kWheelSpeedFL_kph) * kKphToMps;
+    report_.wheel_speed_FR_mps = get(ReportField::kWheelSpeedFR_kph) * kKphToMps;
+    report_.wheel_speed_RL_mps = get(ReportField::kWheelSpeedRL_kph) * kKphToMps;
+    report_.wheel_speed_RR_mps = get(ReportField::kWheelSpeedRR_kph) * kKphToMps;
+    report_.wheel_speed_valid = true;
+  }
+  if (updated(ReportField::kBrakeFront_kPa)) {
+    report_.brake_front_kPa = get(ReportField::kBrakeFront_kPa);
+    report_.brake_rear_kPa = get(ReportField::kBrakeRear_kPa);
+    report_.brake_valid = true;
+  }
+  if (updated(ReportField::kThrottleFeedback_pct)) {
+    report_.throttle_feedback_pct = get(ReportField::kThrottleFeedback_pct);
+    report_.throttle_valid = true;
+  }
+  if (updated(ReportField::kSteeringWheel_deg)) {
+    report_.steering_wheel_angle_deg = get(ReportField::kSteeringWheel_deg);
+    report_.steering_road_wheel_rad = report_.steering_wheel_angle_deg / kDegPerRad / options_.steering_ratio;
+    report_.steering_valid = true;
+  }
+  if (updated(ReportField::kSysState)) {
+    report_.sys_state = static_cast<SysState>(std::clamp(get_int(ReportField::kSysState), 0, 255));
+    report_.raptor_rolling_counter = get_int(ReportField::kRaptorCounter);
+    report_.battery_voltage_V = get(ReportField::kBatteryVoltage_V);
+    report_.safety_switch_state = get_int(ReportField::kSafetySwitch);
+    report_.mode_switch_state = get_int(ReportField::kModeSwitch);
+    report_.misc_valid = true;
+    report_.t_misc_s = frame.t_s;
+  }
+  if (updated(ReportField::kEngineSpeed_rpm)) {
+    report_.throttle_position_pct = get(ReportField::kThrottlePosition_pct);
+    report_.gear = get_int(ReportField::kGear);
+    report_.engine_speed_rpm = get(ReportField::kEngineSpeed_rpm);
+    report_.vehicle_speed_mps = get(ReportField::kVehicleSpeed_kph) * kKphToMps;
+    report_.gear_shift_status = get_int(ReportField::kGearShiftStatus);
+    report_.engine_state = get_int(ReportField::kEngineState);
+    report_.powertrain_valid = true;
+  }
+  if (updated(ReportField::kAdlinkHbLost)) {
+    report_.adlink_hb_lost = get_int(ReportField::kAdlinkHbLost) != 0;
+    report_.rc_lost = get_int(ReportField::kRcLost) != 0;
+    report_.sd_system_warning = get_int(ReportField::kSystemWarning) != 0;
+    report_.sd_system_failure = get_int(ReportField::kSystemFailure) != 0;
+    report_.diagnostic_valid = true;
+  }
+  if (updated(ReportField::kTrackFlag)) {
+    report_.track_flag_raw = get_int(ReportField::kTrackFlag);
+    report_.vehicle_flag_raw = get_int(ReportField::kVehicleFlag);
+    report_.track_flag = MapTrackFlag(config_.flags, report_.track_flag_raw);
+    report_.vehicle_flag = MapVehicleFlag(config_.flags, report_.vehicle_flag_raw);
+    report_.round_target_speed_mps = get(ReportField::kRoundTargetSpeed_mph) * kMphToMps;
+    report_.flags_valid = true;
+  }
+  if (updated(ReportField::kMarelliTrackFlag)) {
+    report_.marelli_track_flag_raw = get_int(ReportField::kMarelliTrackFlag);
+    report_.marelli_vehicle_flag_raw = get_int(ReportField::kMarelliVehicleFlag);
+    report_.marelli_sector_flag_raw = get_int(ReportField::kMarelliSectorFlag);
+  }
+  return status;
+}
+
+CycleResult RaptorInterface::EncodeCycle(double t_s, std::span<CanFrame> out) noexcept {
+  CycleResult r;
+  CtInputs in;
+  in.sys_state = report_.sys_state;
+  in.track_flag = report_.track_flag;
+  in.vehicle_flag = report_.vehicle_flag;
+  in.vehicle_speed_mps = report_.vehicle_speed_mps;
+  in.operator_shutdown_request = operator_shutdown_;
+  in.emergency_stop = emergency_stop_;
+  r.ct_state = ct_.Step(in);
+  tx_.Set(cmd_[I(CommandField::kCtState)], static_cast<double>(r.ct_state));
+  tx_.Set(cmd_[I(CommandField::kVehicleFlagAck)], report_.vehicle_flag_raw);
+  tx_.Set(cmd_[I(CommandField::kTrackFlagAck)], report_.track_flag_raw);
+  tx_.Set(cmd_[I(CommandField::kMarelliTrackFlagAck)], report_.marelli_track_flag_raw);
+  tx_.Set(cmd_[I(CommandField::kMarelliVehicleFlagAck)], report_.marelli_vehicle_flag_raw);
+  tx_.Set(cmd_[I(CommandField::kMarelliSectorFlagAck)], report_.marelli_sector_flag_raw);
+  for (std::size_t i = 0; i < tx_.size(); ++i) {
+    if (i >= out.size()) {
+      r.output_too_small = true;
+      break;
+    }
+    const EncodeStatus st = tx_.Encode(i, true, &out[i]);
+    out[i].t_s = t_s;
+    if (static_cast<int>(st) > static_cast<int>(r.worst_encode)) r.worst_encode = st;
+    ++r.frames;
+  }
+  sent_.steering_wheel_deg = tx_.Sent(cmd_[I(CommandField::kSteeringWheel_deg)]);
+  sent_.throttle_pct = tx_.Sent(cmd_[I(CommandField::kThrottle_pct)]);
+  sent_.brake_front_kPa = tx_.Sent(cmd_[I(CommandField::kBrakeFront_kPa)]);
+  sent_.brake_rear_kPa = split_brake_ ? tx_.Sent(cmd_[I(CommandField::kBrakeRear_kPa)]) : sent_.brake_front_kPa;
+  sent_.gear = static_cast<int>(std::lround(tx_.Sent(cmd_[I(CommandField::kGear)])));
+  UpdateCheck(t_s);
+  return r;
+}
+
+void RaptorInterface::UpdateCheck(double t_s) noexcept {
+  ExecutionCheck c;
+  if (report_.sys_state == SysState::kEmergencyShutdown) {
+    c.status = ExecutionStatus::kRaptorEmergency;
+    c.reason = "raptor sys_state emergency_shutdown";
+  } else if (report_.diagnostic_valid && report_.adlink_hb_lost) {
+    c.status = ExecutionStatus::kHeartbeatLost;
+    c.reason = "raptor reports the computer heartbeat lost";
+  } else if (report_.sys_state != SysState::kDriving) {
+    c.status = ExecutionStatus::kNotDriving;
+    c.reason = "raptor not in driving";
+  } else {
+    const FieldHandle steer = rep_[I(ReportField::kSteeringWheel_deg)];
+    const FieldHandle brake = rep_[I(ReportField::kBrakeFront_kPa)];
+    const FieldHandle thr = rep_[I(ReportField::kThrottleFeedback_pct)];
+    const FieldHandle gear = rep_[I(ReportField::kGear)];
+    auto stale = [&](FieldHandle h) {
+      if (!h.valid()) return false;  // not mapped in this DBC version: not checked
+      const double t = rx_.last_rx_s(static_cast<std::size_t>(h.message));
+      return t < 0.0 || t_s - t > options_.feedback_timeout_s;
+    };
+    if (stale(steer) || stale(brake) || stale(thr)) {
+      c.status = ExecutionStatus::kNoFeedback;
+      c.reason = stale(steer) ? "steering feedback missing" : (stale(brake) ? "brake feedback missing" : "throttle feedback missing");
+      mismatch_since_s_ = -1.0;
+    } else {
+      c.steering_error_deg = steer.valid() ? report_.steering_wheel_angle_deg - sent_.steering_wheel_deg : 0.0;
+      c.brake_error_kPa = brake.valid() ? report_.brake_front_kPa - sent_.brake_front_kPa : 0.0;
+      c.throttle_error_pct = thr.valid() ? report_.throttle_feedback_pct - sent_.throttle_pct : 0.0;
+      const bool shifting = report_.gear_shift_status == 3 || report_.gear_shift_status == 4;
+      c.gear_mismatch = gear.valid() && report_.powertrain_valid && !shifting && report_.gear != sent_.gear;
+      const char* what = nullptr;
+      if (std::fabs(c.steering_error_deg) > options_.steering_tolerance_deg) what = "steering feedback differs from command";
+      else if (std::fabs(c.brake_error_kPa) > options_.brake_tolerance_kPa) what = "brake feedback differs from command";
+      else if (std::fabs(c.throttle_error_pct) > options_.throttle_tolerance_pct) what = "throttle feedback differs from command";
+      else if (c.gear_mismatch) what = "gear differs from command";
+      if (what == nullptr) {
+        mismatch_since_s_ = -1.0;
+        c.status = ExecutionStatus::kOk;
+      } else {
+        if (mismatch_since_s_ < 0.0) mismatch_since_s_ = t_s;
+        c.mismatch_duration_s = t_s - mismatch_since_s_;
+        c.status = c.mismatch_duration_s > options_.mismatch_time_s ? ExecutionStatus::kMismatch : ExecutionStatus::kOk;
+        c.reason = what;
+      }
+    }
+  }
+  check_ = c;
+}
+
+}  // namespace chicane::actuation

@@ -1,0 +1,379 @@
+#include "control/supervisor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace chicane::control {
+
+const char* ToString(SupervisorState s) {
+  switch (s) {
+    case SupervisorState::kNominal: return "nominal";
+    case SupervisorState::kCaution: return "caution";
+    case SupervisorState::kCoordinatedStop: return "coordinated_stop";
+    case SupervisorState::kControlledShutdown: return "controlled_shutdown";
+    case SupervisorState::kEmergency: return "emergency";
+  }
+  return "unknown";
+}
+
+int CtState(SupervisorState s) {
+  switch (s) {
+    case SupervisorState::kNominal: return 9;
+    case SupervisorState::kCaution: return 8;
+    case SupervisorState::kCoordinatedStop: return 10;
+    case SupervisorState::kControlledShutdown: return 11;
+    case SupervisorState::kEmergency: return 12;
+  }
+  return 255;
+}
+
+const char* ToString(LocalizationLossPolicy p) {
+  return p == LocalizationLossPolicy::kControlledStop ? "controlled_stop" : "brake_hold_steering";
+}
+
+const char* ToString(SafetyEventKind k) {
+  switch (k) {
+    case SafetyEventKind::kLocalizationTimeout: return "localization_timeout";
+    case SafetyEventKind::kLocalizationRecovered: return "localization_recovered";
+    case SafetyEventKind::kPathTimeout: return "path_timeout";
+    case SafetyEventKind::kPathRecovered: return "path_recovered";
+    case SafetyEventKind::kJoystickTimeout: return "joystick_timeout";
+    case SafetyEventKind::kJoystickOverrideOn: return "joystick_override_on";
+    case SafetyEventKind::kJoystickOverrideOff: return "joystick_override_off";
+    case SafetyEventKind::kCrossTrackErrorExceeded: return "cross_track_error_exceeded";
+    case SafetyEventKind::kControllerFailed: return "controller_failed";
+    case SafetyEventKind::kControllerStopRequest: return "controller_stop_request";
+    case SafetyEventKind::kTrackFlagGreen: return "track_flag_green";
+    case SafetyEventKind::kTrackFlagYellow: return "track_flag_yellow";
+    case SafetyEventKind::kTrackFlagRed: return "track_flag_red";
+    case SafetyEventKind::kVehicleFlagBlack: return "vehicle_flag_black";
+    case SafetyEventKind::kVehicleFlagCheckered: return "vehicle_flag_checkered";
+    case SafetyEventKind::kVehicleFlagPurple: return "vehicle_flag_purple";
+    case SafetyEventKind::kVehicleFlagCleared: return "vehicle_flag_cleared";
+    case SafetyEventKind::kStandstill: return "standstill";
+  }
+  return "unknown";
+}
+
+const char* ToString(SafetyAction a) {
+  switch (a) {
+    case SafetyAction::kNone: return "none";
+    case SafetyAction::kResumeNominal: return "resume_nominal";
+    case SafetyAction::kCapSpeed: return "cap_speed";
+    case SafetyAction::kControlledStop: return "controlled_stop";
+    case SafetyAction::kBrakeHoldSteering: return "brake_hold_steering";
+    case SafetyAction::kJoystickCommand: return "joystick_command";
+    case SafetyAction::kHoldBrake: return "hold_brake";
+  }
+  return "unknown";
+}
+
+bool SupervisorOptions::IsValid(std::string* error) const {
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  const char* bad = nullptr;
+  if (!in(localization_timeout_s, 1e-6, 10.0)) bad = "localization_timeout_s: outside (0, 10]";
+  else if (!in(path_timeout_s, 1e-6, 10.0)) bad = "path_timeout_s: outside (0, 10]";
+  else if (!in(joystick_timeout_s, 1e-6, 600.0)) bad = "joystick_timeout_s: outside (0, 600]";
+  else if (!in(cross_track_error_max_m, 1e-6, 100.0)) bad = "cross_track_error_max_m: outside (0, 100]";
+  else if (!in(yellow_speed_mps, 1e-6, 150.0)) bad = "yellow_speed_mps: outside (0, 150]";
+  else if (!in(stop_decel_max_mps2, 1e-6, 30.0)) bad = "stop_decel_max_mps2: outside (0, 30]";
+  else if (!in(stop_decel_min_mps2, 1e-6, stop_decel_max_mps2)) bad = "stop_decel_min_mps2: outside (0, stop_decel_max_mps2]";
+  else if (!in(lateral_accel_max_mps2, 1e-6, 50.0)) bad = "lateral_accel_max_mps2: outside (0, 50]";
+  else if (!in(emergency_brake_kPa, 1e-6, 20000.0)) bad = "emergency_brake_kPa: outside (0, 20000]";
+  else if (!in(standstill_speed_mps, 1e-6, 10.0)) bad = "standstill_speed_mps: outside (0, 10]";
+  else if (!in(standstill_brake_kPa, 0.0, 20000.0)) bad = "standstill_brake_kPa: outside [0, 20000]";
+  else if (!in(stop_path_spacing_m, 1e-6, 50.0)) bad = "stop_path_spacing_m: outside (0, 50]";
+  else if (event_capacity < 8 || event_capacity > 1000000) bad = "event_capacity: outside [8, 1e6]";
+  if (bad != nullptr && error != nullptr) *error = bad;
+  return bad == nullptr;
+}
+
+Supervisor::Supervisor(const SupervisorOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw std::runtime_error("SupervisorOptions: " + why);
+  events_.reserve(static_cast<std::size_t>(options_.event_capacity));
+}
+
+void Supervisor::SetGlobalPath(const std::vector<planning::PathPoint>& raceline_world, bool closed) {
+  global_ = raceline_world;
+  global_closed_ = closed;
+  nearest_ = -1;
+}
+
+void Supervisor::Reset() noexcept {
+  events_.clear();
+  dropped_events_ = 0;
+  state_ = SupervisorState::kNominal;
+  fault_latched_ = stop_ramp_active_ = has_previous_ = false;
+  stop_speed_cap_mps_ = 0.0;
+  last_command_ = Command{};
+  loc_lost_ = path_lost_ = joy_lost_ = override_ = xte_over_ = controller_failed_ = controller_stop_ = false;
+  track_flag_ = TrackFlag::kGreen;
+  vehicle_flag_ = VehicleFlag::kNone;
+  nearest_ = -1;
+}
+
+void Supervisor::Record(double t, SafetyEventKind kind, SafetyAction action, SupervisorState to) noexcept {
+  if (events_.size() < events_.capacity()) {
+    events_.push_back(SafetyEvent{t, kind, action, state_, to});
+  } else {
+    ++dropped_events_;
+  }
+  state_ = to;
+}
+
+void Supervisor::EnterStop(double t, double speed_mps, SafetyEventKind kind, bool latch) noexcept {
+  if (latch) fault_latched_ = true;
+  if (state_ == SupervisorState::kNominal || state_ == SupervisorState::kCaution) {
+    stop_ramp_active_ = true;
+    stop_speed_cap_mps_ = std::max(speed_mps, 0.0);
+    Record(t, kind, SafetyAction::kControlledStop, SupervisorState::kCoordinatedStop);
+  } else {
+    Record(t, kind, SafetyAction::kNone, state_);  // already stopping or stopped
+  }
+}
+
+bool Supervisor::BuildStopPath(const estimation::StateEstimate& e, double* xte_m) noexcept {
+  const int n = static_cast<int>(global_.size());
+  if (n < 2) return false;
+  auto dist2 = [&](int i) {
+    const planning::PathPoint& p = global_[static_cast<std::size_t>(i)];
+    const double dx = p.x_world_m - e.x_m, dy = p.y_world_m - e.y_m;
+    return dx * dx + dy * dy;
+  };
+  int best = 0;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  if (nearest_ < 0) {
+    for (int i = 0; i < n; ++i) {
+      const double d2 = dist2(i);
+      if (d2 < best_d2) best_d2 = d2, best = i;
+    }
+  } else {  // the car moves forward a few points per cycle: a window around the last match
+    for (int k = -10; k <= 200; ++k) {
+      int i = nearest_ + k;
+      if (global_closed_) i = ((i % n) + n) % n;
+      else if (i < 0 || i >= n) continue;
+      const double d2 = dist2(i);
+      if (d2 < best_d2) best_d2 = d2, best = i;
+    }
+  }
+  nearest_ = best;
+
+  const double c = std::cos(e.psi_rad), s = std::sin(e.psi_rad);
+  planning::LocalPath& out = stop_path_;
+  out.size = 0;
+  double since = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n && out.size < planning::LocalPath::kCapacity; ++k) {
+    int i = best + k;
+    if (i >= n) {
+      if (!global_closed_) break;
+      i -= n;
+    }
+    const planning::PathPoint& g = global_[static_cast<std::size_t>(i)];
+    if (k > 0) {
+      const planning::PathPoint& prev = global_[static_cast<std::size_t>(i == 0 ? n - 1 : i - 1)];
+      since += std::hypot(g.x_world_m - prev.x_world_m, g.y_world_m - prev.y_world_m);
+    }
+    if (since < options_.stop_path_spacing_m) continue;
+    since = 0.0;
+    planning::PathPoint& q = out.points[static_cast<std::size_t>(out.size++)];
+    q = g;
+    const double dx = g.x_world_m - e.x_m, dy = g.y_world_m - e.y_m;
+    q.x_m = c * dx + s * dy;
+    q.y_m = -s * dx + c * dy;
+    q.psi_rad = std::remainder(g.psi_world_rad - e.psi_rad, 2.0 * std::numbers::pi);
+    q.t_s = 0.0;
+  }
+  const planning::PathPoint& p = global_[static_cast<std::size_t>(best)];
+  const double ex = e.x_m - p.x_world_m, ey = e.y_m - p.y_world_m;
+  *xte_m = -std::sin(p.psi_world_rad) * ex + std::cos(p.psi_world_rad) * ey;
+  out.t_s = e.t_s;
+  out.cross_track_error_m = *xte_m;
+  out.heading_error_rad = std::remainder(e.psi_rad - p.psi_world_rad, 2.0 * std::numbers::pi);
+  out.s_m = p.s_m;
+  out.status = planning::PathStatus::kStopping;
+  return out.size >= 2;
+}
+
+void Supervisor::ApplySpeedCap(double cap_mps, planning::LocalPath* path) const noexcept {
+  const int n = std::min(path->size, planning::LocalPath::kCapacity);
+  for (int i = 0; i < n; ++i) {
+    double& v = path->points[static_cast<std::size_t>(i)].v_ref_mps;
+    v = std::min(v, cap_mps);
+  }
+}
+
+SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::StateEstimate& estimate,
+                                  const planning::LocalPath& live_path, Controller* controller,
+                                  Command* cmd) noexcept {
+  SupervisorOutput out;
+  const double t = in.t_s;
+  const double dt = (has_previous_ && t > t_previous_s_) ? t - t_previous_s_ : 0.0;
+  t_previous_s_ = t;
+  has_previous_ = true;
+  const double speed = estimate.vx_mps;
+
+  // 1. Heartbeats.
+  const bool loc_lost = !(t - in.localization_t_s <= options_.localization_timeout_s);
+  const bool path_lost = !(t - in.path_t_s <= options_.path_timeout_s);
+  const bool joy_lost = options_.monitor_joystick && !(t - in.joystick_t_s <= options_.joystick_timeout_s);
+  const bool override_on = !joy_lost && in.joystick.override_active;
+
+  if (loc_lost && !loc_lost_) {
+    if (options_.localization_loss == LocalizationLossPolicy::kBrakeHoldSteering) {
+      fault_latched_ = true;
+      Record(t, SafetyEventKind::kLocalizationTimeout,
+             state_ == SupervisorState::kEmergency ? SafetyAction::kNone : SafetyAction::kBrakeHoldSteering,
+             SupervisorState::kEmergency);
+    } else {
+      EnterStop(t, speed, SafetyEventKind::kLocalizationTimeout, true);
+    }
+  } else if (!loc_lost && loc_lost_) {
+    Record(t, SafetyEventKind::kLocalizationRecovered, SafetyAction::kNone, state_);
+  }
+  if (path_lost && !path_lost_) EnterStop(t, speed, SafetyEventKind::kPathTimeout, true);
+  else if (!path_lost && path_lost_) Record(t, SafetyEventKind::kPathRecovered, SafetyAction::kNone, state_);
+  if (joy_lost && !joy_lost_) EnterStop(t, speed, SafetyEventKind::kJoystickTimeout, true);
+  if (override_on != override_) {
+    Record(t, override_on ? SafetyEventKind::kJoystickOverrideOn : SafetyEventKind::kJoystickOverrideOff,
+           override_on ? SafetyAction::kJoystickCommand : SafetyAction::kNone, state_);
+  }
+  loc_lost_ = loc_lost;
+  path_lost_ = path_lost;
+  joy_lost_ = joy_lost;
+  override_ = override_on;
+
+  // 2. Race control.
+  auto flag_stop_may_clear = [&] {
+    return state_ == SupervisorState::kCoordinatedStop && !fault_latched_ && in.track_flag == TrackFlag::kGreen &&
+           in.vehicle_flag == VehicleFlag::kNone;
+  };
+  if (in.vehicle_flag != vehicle_flag_) {
+    vehicle_flag_ = in.vehicle_flag;
+    switch (in.vehicle_flag) {
+      case VehicleFlag::kBlack: EnterStop(t, speed, SafetyEventKind::kVehicleFlagBlack, false); break;
+      case VehicleFlag::kCheckered: EnterStop(t, speed, SafetyEventKind::kVehicleFlagCheckered, false); break;
+      case VehicleFlag::kPurple:
+        fault_latched_ = true;
+        Record(t, SafetyEventKind::kVehicleFlagPurple,
+               state_ == SupervisorState::kEmergency ? SafetyAction::kNone : SafetyAction::kBrakeHoldSteering,
+               SupervisorState::kEmergency);
+        break;
+      case VehicleFlag::kNone:
+        if (flag_stop_may_clear()) {
+          stop_ramp_active_ = false;
+          Record(t, SafetyEventKind::kVehicleFlagCleared, SafetyAction::kResumeNominal, SupervisorState::kNominal);
+        } else {
+          Record(t, SafetyEventKind::kVehicleFlagCleared, SafetyAction::kNone, state_);
+        }
+        break;
+    }
+  }
+  if (in.track_flag != track_flag_) {
+    track_flag_ = in.track_flag;
+    switch (in.track_flag) {
+      case TrackFlag::kGreen:
+        if (state_ == SupervisorState::kCaution || flag_stop_may_clear()) {
+          stop_ramp_active_ = false;
+          Record(t, SafetyEventKind::kTrackFlagGreen, SafetyAction::kResumeNominal, SupervisorState::kNominal);
+        } else {
+          Record(t, SafetyEventKind::kTrackFlagGreen, SafetyAction::kNone, state_);
+        }
+        break;
+      case TrackFlag::kYellow:
+        if (state_ == SupervisorState::kNominal)
+          Record(t, SafetyEventKind::kTrackFlagYellow, SafetyAction::kCapSpeed, SupervisorState::kCaution);
+        else
+          Record(t, SafetyEventKind::kTrackFlagYellow, SafetyAction::kNone, state_);
+        break;
+      case TrackFlag::kRed: EnterStop(t, speed, SafetyEventKind::kTrackFlagRed, false); break;
+    }
+  }
+
+  // 3. Which path: the live one while localization and planner are alive, otherwise the
+  // supervisor's own stop path along the global raceline around the (dead-reckoned) estimate.
+  bool use_stop_path = false;
+  double xte = live_path.cross_track_error_m;
+  if (loc_lost || path_lost || live_path.status == planning::PathStatus::kNoPath) {
+    double x = 0.0;
+    if (BuildStopPath(estimate, &x)) {
+      use_stop_path = true;
+      xte = x;
+    }
+  } else {
+    nearest_ = -1;  // re-acquire with a global search when the stop path is next needed
+  }
+  const bool xte_over = std::abs(xte) > options_.cross_track_error_max_m;
+  if (xte_over && !xte_over_) EnterStop(t, speed, SafetyEventKind::kCrossTrackErrorExceeded, true);
+  xte_over_ = xte_over;
+  out.cross_track_error_m = xte;
+
+  // 4. Speed cap.
+  double cap = std::numeric_limits<double>::infinity();
+  const planning::LocalPath& base = use_stop_path ? stop_path_ : live_path;
+  if (state_ == SupervisorState::kCaution) cap = options_.yellow_speed_mps;
+  if (state_ == SupervisorState::kCoordinatedStop && stop_ramp_active_) {
+    double kappa = 0.0;
+    const int m = std::min(base.size, 3);
+    for (int i = 0; i < m; ++i) kappa = std::max(kappa, std::abs(base.points[static_cast<std::size_t>(i)].kappa_radpm));
+    const double ay = std::max(std::abs(estimate.ay_mps2), speed * speed * kappa);
+    const double ratio = std::min(ay / options_.lateral_accel_max_mps2, 1.0);
+    const double ax = std::max(options_.stop_decel_max_mps2 * std::sqrt(1.0 - ratio * ratio), options_.stop_decel_min_mps2);
+    stop_speed_cap_mps_ = std::max(stop_speed_cap_mps_ - ax * dt, 0.0);
+    cap = stop_speed_cap_mps_;
+    out.stop_decel_mps2 = ax;
+  }
+  out.speed_cap_mps = cap;
+
+  // 5. The command.
+  if (state_ == SupervisorState::kNominal || state_ == SupervisorState::kCaution ||
+      state_ == SupervisorState::kCoordinatedStop) {
+    const planning::LocalPath* path = &base;
+    if (std::isfinite(cap)) {
+      capped_path_ = base;
+      ApplySpeedCap(cap, &capped_path_);
+      path = &capped_path_;
+    }
+    out.controller_status = controller->Step(estimate, *path, t, cmd);
+    out.controller_ran = true;
+    out.using_stop_path = use_stop_path;
+    const bool failed = out.controller_status.code == StatusCode::kFailed;
+    const bool stop_req = out.controller_status.code == StatusCode::kStopRequested;
+    if (failed && !controller_failed_) EnterStop(t, speed, SafetyEventKind::kControllerFailed, true);
+    if (stop_req && !controller_stop_) EnterStop(t, speed, SafetyEventKind::kControllerStopRequest, true);
+    controller_failed_ = failed;
+    controller_stop_ = stop_req;
+    if (state_ == SupervisorState::kCoordinatedStop && stop_ramp_active_ && std::abs(speed) < options_.standstill_speed_mps &&
+        stop_speed_cap_mps_ <= options_.standstill_speed_mps) {
+      Record(t, SafetyEventKind::kStandstill, SafetyAction::kHoldBrake, SupervisorState::kControlledShutdown);
+    }
+  } else {
+    const double brake =
+        state_ == SupervisorState::kEmergency ? options_.emergency_brake_kPa : options_.standstill_brake_kPa;
+    cmd->steer_rad = last_command_.steer_rad;
+    cmd->throttle_pct = 0.0;
+    cmd->brake_front_kPa = brake;
+    cmd->brake_rear_kPa = brake;
+    cmd->gear = last_command_.gear;
+  }
+
+  // 6. The base station has the last word.
+  if (override_on) {
+    cmd->steer_rad = in.joystick.steer_rad;
+    cmd->throttle_pct = 0.0;
+    cmd->brake_front_kPa = std::max(cmd->brake_front_kPa, in.joystick.brake_kPa);
+    cmd->brake_rear_kPa = std::max(cmd->brake_rear_kPa, in.joystick.brake_kPa);
+    out.joystick_override = true;
+  }
+  last_command_ = *cmd;
+  out.state = state_;
+  out.localization_lost = loc_lost;
+  out.path_lost = path_lost;
+  out.joystick_lost = joy_lost;
+  return out;
+}
+
+}  // namespace chicane::control

@@ -1,0 +1,60 @@
+#include "control/supervisor_config.h"
+
+#include <stdexcept>
+
+#include "control/yaml_section.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::control {
+
+namespace {
+
+SupervisorOptions Parse(const YAML::Node& root, const std::string& origin) {
+  SupervisorOptions o;
+  YamlSection top(origin, root, "");
+  YamlSection hb = top.Child("heartbeats");
+  hb.Number("localization_timeout_s", 1e-6, 10.0, &o.localization_timeout_s);
+  hb.Number("path_timeout_s", 1e-6, 10.0, &o.path_timeout_s);
+  hb.Number("joystick_timeout_s", 1e-6, 600.0, &o.joystick_timeout_s);
+  hb.Bool("monitor_joystick", &o.monitor_joystick);
+  hb.RejectUnknownKeys();
+  top.Number("cross_track_error_max_m", 1e-6, 100.0, &o.cross_track_error_max_m);
+  top.Number("yellow_speed_mps", 1e-6, 150.0, &o.yellow_speed_mps);
+  int policy = static_cast<int>(o.localization_loss);
+  top.Choice("localization_loss", {"controlled_stop", "brake_hold_steering"}, &policy);
+  o.localization_loss = static_cast<LocalizationLossPolicy>(policy);
+  YamlSection st = top.Child("stop");
+  st.Number("decel_max_mps2", 1e-6, 30.0, &o.stop_decel_max_mps2);
+  st.Number("decel_min_mps2", 1e-6, 30.0, &o.stop_decel_min_mps2);
+  st.Number("lateral_accel_max_mps2", 1e-6, 50.0, &o.lateral_accel_max_mps2);
+  st.Number("emergency_brake_kPa", 1e-6, 20000.0, &o.emergency_brake_kPa);
+  st.Number("standstill_speed_mps", 1e-6, 10.0, &o.standstill_speed_mps);
+  st.Number("standstill_brake_kPa", 0.0, 20000.0, &o.standstill_brake_kPa);
+  st.Number("path_spacing_m", 1e-6, 50.0, &o.stop_path_spacing_m);
+  if (o.stop_decel_min_mps2 > o.stop_decel_max_mps2) st.Fail("decel_min_mps2", "must not exceed decel_max_mps2");
+  st.RejectUnknownKeys();
+  top.Integer("event_capacity", 8, 1000000, &o.event_capacity);
+  top.RejectUnknownKeys();
+  std::string why;
+  if (!o.IsValid(&why)) throw std::runtime_error(origin + ": " + why);
+  return o;
+}
+
+}  // namespace
+
+std::string DefaultSupervisorFile() { return models::SourceDir() + "/config/supervisor.yaml"; }
+
+SupervisorOptions LoadSupervisorOptions(const std::string& path) { return Parse(LoadYamlFile(path), path); }
+
+SupervisorOptions SupervisorOptionsFromString(const std::string& yaml_text, const std::string& origin) {
+  return Parse(LoadYamlText(yaml_text, origin), origin);
+}
+
+bool ParseLocalizationLossPolicy(const std::string& text, LocalizationLossPolicy* out) {
+  if (text == "controlled_stop") *out = LocalizationLossPolicy::kControlledStop;
+  else if (text == "brake_hold_steering") *out = LocalizationLossPolicy::kBrakeHoldSteering;
+  else return false;
+  return true;
+}
+
+}  // namespace chicane::control

@@ -2,7 +2,8 @@
 # candump logs. Depends on nothing above it (no models/, no control/).
 chicane_library(chicane_actuation
   SOURCES dbc.cpp signal_codec.cpp dbc_codec.cpp raptor_types.cpp raptor_config.cpp ct_state_machine.cpp
-          raptor_bus_map.cpp raptor_interface.cpp
+          raptor_bus_map.cpp raptor_interface.cpp can_transport.cpp socketcan_transport.cpp udp_transport.cpp
+          inprocess_bus.cpp candump_log.cpp
   DEPS yaml-cpp Threads::Threads)
 if(CHICANE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -8,6 +8,7 @@
 #include "apps/raceline_command.h"
 
 #include "apps/maneuver_command.h"
+#include "apps/can_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"chicane: model-based control research platform for the IAC AV-24"};
@@ -74,6 +75,21 @@ int main(int argc, char** argv) {
   maneuver->add_option("--f-start", maneuver_opts.sine_start_hz, "Sine-sweep start frequency [Hz]")->capture_default_str();
   maneuver->add_option("--f-end", maneuver_opts.sine_end_hz, "Sine-sweep end frequency [Hz]")->capture_default_str();
   maneuver->callback([&] { exit_code = chicane::apps::RunManeuverCommand(maneuver_opts, std::cout); });
+  chicane::apps::CanDecodeOptions can_decode;
+  chicane::apps::CanEncodeOptions can_encode;
+  auto* can = app.add_subcommand("can", "CAN tools: decode candump logs and encode messages with a DBC file");
+  can->require_subcommand(1);
+  auto* can_dec = can->add_subcommand("decode", "Print one JSON object per frame of a candump -l log (t_s, id, name, signals)");
+  can_dec->add_option("--dbc", can_decode.dbc_file, "DBC file (e.g. data/dbc/CAN1-INDY-V14.dbc)")->required();
+  can_dec->add_option("log", can_decode.log_file, "candump -l log file")->required();
+  can_dec->add_flag("--skip-unknown", can_decode.skip_unknown, "Leave out frames whose id the DBC does not define");
+  can_dec->callback([&] { exit_code = chicane::apps::RunCanDecode(can_decode, std::cout, std::cerr); });
+  auto* can_enc = can->add_subcommand("encode", "Encode one message: prints cansend text id#data (clamps reported on stderr)");
+  can_enc->add_option("--dbc", can_encode.dbc_file, "DBC file")->required();
+  can_enc->add_option("message", can_encode.message, "Message name or id")->required();
+  can_enc->add_option("signals", can_encode.assignments, "signal=value ... (value: number or value label)");
+  can_enc->add_flag("--json", can_encode.json, "Print a JSON report with requested and sent values");
+  can_enc->callback([&] { exit_code = chicane::apps::RunCanEncode(can_encode, std::cout, std::cerr); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

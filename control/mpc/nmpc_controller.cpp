@@ -1,0 +1,295 @@
+#include "control/mpc/nmpc_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace chicane::control::mpc {
+
+const char* ToString(NmpcResult r) {
+  switch (r) {
+    case NmpcResult::kSolved: return "solved";
+    case NmpcResult::kCapped: return "capped";
+    case NmpcResult::kNotEngaged: return "not_engaged";
+    case NmpcResult::kNotPrepared: return "not_prepared";
+    case NmpcResult::kInvalidInput: return "invalid_input";
+    case NmpcResult::kSolverFailed: return "solver_failed";
+  }
+  return "unknown";
+}
+
+NmpcMeasurement MakeMeasurement(const estimation::StateEstimate& est, const planning::LocalPath& path,
+                                const PathReference& ref, double throttle_pct, double brake_front_kPa,
+                                double brake_rear_kPa) noexcept {
+  NmpcMeasurement m;
+  m.t_s = est.t_s;
+  m.s_m = VehicleArcLength(path, ref);
+  m.n_m = path.cross_track_error_m;
+  m.mu_rad = path.heading_error_rad;
+  m.vx_mps = est.vx_mps;
+  m.vy_mps = est.vy_mps;
+  m.yaw_rate_radps = est.yaw_rate_radps;
+  m.steer_rad = est.steer_rad;
+  m.throttle_pct = throttle_pct;
+  m.brake_front_kPa = brake_front_kPa;
+  m.brake_rear_kPa = brake_rear_kPa;
+  return m;
+}
+
+namespace {
+const NmpcOptions& Checked(const NmpcOptions& o, const models::VehicleParams& p) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::runtime_error("control/mpc: NmpcOptions invalid: " + error);
+  if (!p.IsValid(&error)) throw std::runtime_error("control/mpc: VehicleParams invalid: " + error);
+  return o;
+}
+}  // namespace
+
+NmpcController::NmpcController(const models::VehicleParams& params, const NmpcOptions& options)
+    : params_(params), opt_(Checked(options, params)), problem_(params, opt_), solver_(&problem_) {
+  const auto n = static_cast<std::size_t>(problem_.num_variables());
+  const auto m = static_cast<std::size_t>(problem_.num_constraints());
+  for (PrimalDual* pd : {&solution_, &start_}) {
+    pd->x.assign(n, 0.0);
+    pd->z_l.assign(n, 0.0);
+    pd->z_u.assign(n, 0.0);
+    pd->lambda.assign(m, 0.0);
+    pd->valid = false;
+  }
+}
+
+bool NmpcController::Finite(const NmpcMeasurement& m) {
+  const double v[] = {m.t_s, m.s_m, m.n_m, m.mu_rad, m.vx_mps, m.vy_mps, m.yaw_rate_radps, m.steer_rad,
+                      m.throttle_pct, m.brake_front_kPa, m.brake_rear_kPa};
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+PathState<double> NmpcController::ToPathState(const NmpcMeasurement& m) const {
+  PathState<double> z{};
+  z[kS] = m.s_m;
+  z[kN] = m.n_m;
+  z[kMu] = m.mu_rad;
+  z[models::kVx] = m.vx_mps;
+  z[models::kVy] = m.vy_mps;
+  z[models::kYawRate] = m.yaw_rate_radps;
+  z[models::kSteer] = m.steer_rad;
+  z[models::kThrottle] = m.throttle_pct;
+  z[models::kBrakeFront] = m.brake_front_kPa;
+  z[models::kBrakeRear] = m.brake_rear_kPa;
+  return z;
+}
+
+void NmpcController::Record(const InputVector<double>& u, double t_s) noexcept {
+  if (history_size_ > 0 && std::abs(history_[static_cast<std::size_t>(history_head_)].t_s - t_s) < 1e-9) {
+    history_[static_cast<std::size_t>(history_head_)].u = u;
+    return;
+  }
+  history_head_ = (history_head_ + 1) % kHistory;
+  history_[static_cast<std::size_t>(history_head_)] = Sent{t_s, u};
+  history_size_ = std::min(history_size_ + 1, kHistory);
+}
+
+void NmpcController::RecordSentCommand(const Command& cmd, double t_s) noexcept {
+  Record(InputVector<double>{cmd.steer_rad, cmd.throttle_pct, cmd.brake_front_kPa}, t_s);
+}
+
+void NmpcController::Reset() noexcept {
+  solution_.valid = false;
+  start_.valid = false;
+  engaged_ = false;
+  info_ = NmpcStepInfo{};
+}
+
+InputVector<double> NmpcController::LastSent(const NmpcMeasurement& m) const noexcept {
+  if (history_size_ > 0) return history_[static_cast<std::size_t>(history_head_)].u;
+  return InputVector<double>{m.steer_rad, m.throttle_pct, m.brake_front_kPa};
+}
+
+PathState<double> NmpcController::PredictOverDelay(const NmpcMeasurement& m, const PathReference& ref,
+                                                   int gear) const noexcept {
+  PathState<double> z = ToPathState(m);
+  const double d = opt_.actuator_delay_s;
+  if (d <= 0.0) return z;
+  ModelContext ctx = problem_.context();
+  ctx.ref = &ref;
+  ctx.gear = gear;
+  const double h_max = opt_.interval_s / opt_.substeps_per_interval;
+  const double t0 = m.t_s;
+  const double t1 = t0 + d;
+  // The plant's input at time tau is the newest command sent at or before tau - d.
+  auto active = [&](double tau, double* next_change) {
+    InputVector<double> u{m.steer_rad, m.throttle_pct, m.brake_front_kPa};
+    *next_change = t1;
+    for (int i = 0; i < history_size_; ++i) {
+      const int idx = (history_head_ - i + kHistory) % kHistory;
+      const Sent& e = history_[static_cast<std::size_t>(idx)];
+      if (e.t_s + d <= tau + 1e-9) {
+        u = e.u;
+        break;
+      }
+      *next_change = std::min(*next_change, e.t_s + d);
+    }
+    return u;
+  };
+  double tau = t0;
+  while (tau < t1 - 1e-9) {
+    double next = t1;
+    const InputVector<double> u = active(tau, &next);
+    next = std::clamp(next, tau, t1);
+    if (next <= tau + 1e-9) next = t1;
+    const double len = next - tau;
+    const int steps = std::max(1, static_cast<int>(std::ceil(len / h_max - 1e-9)));
+    PathState<double> z1;
+    IntegrateInterval(ctx, z, u, len, steps, &z1);
+    z = z1;
+    tau = next;
+  }
+  return z;
+}
+
+void NmpcController::ColdGuess(const PathState<double>& z0, const InputVector<double>& u, PrimalDual* pd) const noexcept {
+  const int n = problem_.horizon();
+  std::fill(pd->x.begin(), pd->x.end(), 0.0);
+  std::fill(pd->z_l.begin(), pd->z_l.end(), 0.0);
+  std::fill(pd->z_u.begin(), pd->z_u.end(), 0.0);
+  std::fill(pd->lambda.begin(), pd->lambda.end(), 0.0);
+  for (int k = 0; k <= n; ++k) {
+    PathState<double> z = z0;
+    z[kS] = z0[kS] + std::max(z0[models::kVx], 1.0) * opt_.interval_s * k;
+    problem_.SetState(k, z, pd->x.data());
+    if (k < n) problem_.SetInput(k, u, pd->x.data());
+  }
+}
+
+bool NmpcController::ShiftWarmStart(double elapsed_s, const PathState<double>& z0) noexcept {
+  const int n = problem_.horizon();
+  const double a = elapsed_s / opt_.interval_s;
+  if (!(a >= 0.0) || a > 0.5 * n) return false;
+  const double* xo = solution_.x.data();
+  double* xn = start_.x.data();
+  const int shift = static_cast<int>(std::floor(a));
+  const double f = a - shift;
+  auto lerp = [f](double p, double q) { return (1.0 - f) * p + f * q; };
+  // Primal and bound multipliers share the variable layout.
+  const std::vector<double>* olds[] = {&solution_.x, &solution_.z_l, &solution_.z_u};
+  std::vector<double>* news[] = {&start_.x, &start_.z_l, &start_.z_u};
+  for (int v = 0; v < 3; ++v) {
+    const double* o = olds[v]->data();
+    double* w = news[v]->data();
+    for (int k = 0; k <= n; ++k) {
+      const int k0 = std::min(k + shift, n);
+      const int k1 = std::min(k + shift + 1, n);
+      for (int i = 0; i < kNumPathStates; ++i) w[problem_.Z(k, i)] = lerp(o[problem_.Z(k0, i)], o[problem_.Z(k1, i)]);
+      w[problem_.SlackTrack(k)] = lerp(o[problem_.SlackTrack(k0)], o[problem_.SlackTrack(k1)]);
+      if (k < n) {
+        const int j0 = std::min(k0, n - 1);
+        const int j1 = std::min(k1, n - 1);
+        for (int j = 0; j < kNumInputs; ++j) w[problem_.U(k, j)] = lerp(o[problem_.U(j0, j)], o[problem_.U(j1, j)]);
+        w[problem_.SlackFriction(k)] = lerp(o[problem_.SlackFriction(j0)], o[problem_.SlackFriction(j1)]);
+      }
+    }
+  }
+  // Constraint multipliers: the stage blocks shift; the initial-state and final rows are kept.
+  const double* lo = solution_.lambda.data();
+  double* ln = start_.lambda.data();
+  std::copy(lo, lo + kNumPathStates, ln);
+  for (int k = 0; k < n; ++k) {
+    const int k0 = std::min(k + shift, n - 1);
+    const int k1 = std::min(k + shift + 1, n - 1);
+    for (int r = 0; r < NmpcProblem::kRowsPerStage; ++r)
+      ln[problem_.RowStage(k) + r] = lerp(lo[problem_.RowStage(k0) + r], lo[problem_.RowStage(k1) + r]);
+  }
+  std::copy(lo + problem_.RowFinalTrack(), lo + problem_.RowFinalTrack() + 2, ln + problem_.RowFinalTrack());
+  // Re-base the progress on the new reference: the shifted first node becomes the measured s.
+  const double ds = z0[kS] / NmpcProblem::kStateScale[kS] - xn[problem_.Z(0, kS)];
+  for (int k = 0; k <= n; ++k) xn[problem_.Z(k, kS)] += ds;
+  problem_.SetState(0, z0, xn);
+  (void)xo;
+  start_.valid = true;
+  return true;
+}
+
+Status NmpcController::Prepare(const NmpcMeasurement& m, const PathReference& ref, int gear, const Command& last_command) {
+  info_ = NmpcStepInfo{info_.result, {}, {}, info_.consecutive_failures};
+  if (!Finite(m) || ref.size < 2) {
+    info_.result = NmpcResult::kInvalidInput;
+    return {StatusCode::kFailed, "mpc: invalid measurement or reference"};
+  }
+  RecordSentCommand(last_command, m.t_s);
+  const PathState<double> z0 = PredictOverDelay(m, ref, gear);
+  info_.initial_state = z0;
+  const InputVector<double> u_prev = LastSent(m);
+  problem_.SetData(&ref, z0, u_prev, gear);
+  ColdGuess(z0, u_prev, &start_);
+  info_.stats = solver_.Solve(start_, false, opt_.cold_max_iterations, 0.0, &start_);
+  if (info_.stats.outcome != SolveOutcome::kConverged) {
+    solution_.valid = false;
+    info_.result = NmpcResult::kSolverFailed;
+    return {StatusCode::kFailed, "mpc: cold solve did not converge"};
+  }
+  std::swap(solution_, start_);
+  solution_t_s_ = m.t_s;
+  info_.result = NmpcResult::kSolved;
+  return {StatusCode::kOk, "mpc: prepared"};
+}
+
+Status NmpcController::Step(const NmpcMeasurement& m, const PathReference& ref, int gear, Command* cmd) noexcept {
+  info_.stats = SolveStats{};
+  if (!Finite(m) || ref.size < 2) {
+    info_.result = NmpcResult::kInvalidInput;
+    ++info_.consecutive_failures;
+    return {StatusCode::kFailed, "mpc: invalid measurement or reference"};
+  }
+  engaged_ = m.vx_mps >= opt_.min_engage_speed_mps;
+  if (!engaged_) {
+    info_.result = NmpcResult::kNotEngaged;
+    return {StatusCode::kFailed, "mpc: not engaged (below minimum engage speed)"};
+  }
+  if (!solution_.valid) {
+    info_.result = NmpcResult::kNotPrepared;
+    ++info_.consecutive_failures;
+    return {StatusCode::kFailed, "mpc: not prepared (no warm start)"};
+  }
+  const PathState<double> z0 = PredictOverDelay(m, ref, gear);
+  info_.initial_state = z0;
+  problem_.SetData(&ref, z0, LastSent(m), gear);
+  if (!ShiftWarmStart(m.t_s - solution_t_s_, z0)) {
+    solution_.valid = false;
+    info_.result = NmpcResult::kNotPrepared;
+    ++info_.consecutive_failures;
+    return {StatusCode::kFailed, "mpc: warm start too old (call Prepare)"};
+  }
+  info_.stats = solver_.Solve(start_, true, opt_.max_iterations, opt_.max_solve_time_s, &start_);
+  const bool converged = info_.stats.outcome == SolveOutcome::kConverged;
+  const bool usable_cap = info_.stats.outcome == SolveOutcome::kCapped &&
+                          info_.stats.max_equality_violation <= opt_.degraded_max_violation;
+  if (!converged && !usable_cap) {
+    // Keep the last good solution as the next warm start (shifted further).
+    info_.result = NmpcResult::kSolverFailed;
+    ++info_.consecutive_failures;
+    return {StatusCode::kFailed, info_.stats.outcome == SolveOutcome::kCapped
+                                     ? "mpc: solver cap hit with an infeasible iterate"
+                                     : "mpc: solver failed"};
+  }
+  std::swap(solution_, start_);
+  solution_t_s_ = m.t_s;
+  info_.consecutive_failures = 0;
+  const InputVector<double> u0 = problem_.InputAt(solution_.x.data(), 0);
+  cmd->steer_rad = u0[kSteerCmd];
+  cmd->throttle_pct = u0[kThrottleCmd];
+  cmd->brake_front_kPa = u0[kBrakeCmd];
+  cmd->brake_rear_kPa = u0[kBrakeCmd];
+  cmd->gear = gear;
+  Record(u0, m.t_s);
+  if (converged) {
+    info_.result = NmpcResult::kSolved;
+    return {StatusCode::kOk, "mpc: solved"};
+  }
+  info_.result = NmpcResult::kCapped;
+  return {StatusCode::kDegraded, "mpc: solver cap hit, feasible iterate used"};
+}
+
+}  // namespace chicane::control::mpc

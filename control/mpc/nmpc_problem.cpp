@@ -1,0 +1,451 @@
+#include "control/mpc/nmpc_problem.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/scalar.h"
+
+namespace chicane::control::mpc {
+namespace {
+
+constexpr int kNz = kNumPathStates;
+constexpr int kNu = kNumInputs;
+constexpr int kNw = kNz + kNu;  // arguments of one interval map
+
+using Ad13 = models::AutoDiff<kNw>;
+using Ad2nd13 = Eigen::AutoDiffScalar<Eigen::Matrix<Ad13, kNw, 1>>;
+using Ad10 = models::AutoDiff<kNz>;
+using Ad2nd10 = Eigen::AutoDiffScalar<Eigen::Matrix<Ad10, kNz, 1>>;
+
+/// Seeds a nested AutoDiff variable: value v (physical), derivative `scale` along direction i in
+/// both levels, so the result's derivatives are with respect to the NLP (scaled) variable.
+template <int N>
+Eigen::AutoDiffScalar<Eigen::Matrix<models::AutoDiff<N>, N, 1>> SeedSecondOrder(double v, double scale, int i) {
+  using Inner = models::AutoDiff<N>;
+  using InnerDer = Eigen::Matrix<double, N, 1>;
+  Eigen::AutoDiffScalar<Eigen::Matrix<Inner, N, 1>> x;
+  InnerDer unit = InnerDer::Zero();
+  unit[i] = scale;
+  x.value() = Inner(v, unit);
+  for (int j = 0; j < N; ++j) x.derivatives()[j] = Inner(0.0, InnerDer::Zero());
+  x.derivatives()[i] = Inner(scale, InnerDer::Zero());
+  return x;
+}
+
+template <int N>
+models::AutoDiff<N> SeedFirstOrder(double v, double scale, int i) {
+  Eigen::Matrix<double, N, 1> unit = Eigen::Matrix<double, N, 1>::Zero();
+  unit[i] = scale;
+  return models::AutoDiff<N>(v, unit);
+}
+
+int Tri(int a, int b) { return a * (a + 1) / 2 + b; }  // a >= b
+
+}  // namespace
+
+NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions& options)
+    : opt_(options), n_(options.horizon_steps) {
+  ctx_.params = &params;
+  ctx_.ref = nullptr;
+  ctx_.gear = 1;
+  ctx_.friction_scale = options.friction_scale;
+  q_n_ = 1.0 / (opt_.lateral_tolerance_m * opt_.lateral_tolerance_m);
+  q_mu_ = 1.0 / (opt_.heading_tolerance_rad * opt_.heading_tolerance_rad);
+  q_v_ = 1.0 / (opt_.speed_tolerance_mps * opt_.speed_tolerance_mps);
+  q_du_ = {1.0 / (opt_.steer_step_tolerance_rad * opt_.steer_step_tolerance_rad),
+           1.0 / (opt_.throttle_step_tolerance_pct * opt_.throttle_step_tolerance_pct),
+           1.0 / (opt_.brake_step_tolerance_kPa * opt_.brake_step_tolerance_kPa)};
+  du_max_ = {opt_.steer_rate_max_radps * opt_.interval_s, opt_.throttle_rate_max_pctps * opt_.interval_s,
+             opt_.brake_rate_max_kPaps * opt_.interval_s};
+  u_lo_ = {-opt_.steer_max_rad, 0.0, 0.0};
+  u_hi_ = {opt_.steer_max_rad, opt_.throttle_max_pct, opt_.brake_max_kPa};
+
+  // Jacobian sparsity, in the order JacobianValues writes.
+  auto add_j = [this](int r, int c) {
+    jac_rows_.push_back(r);
+    jac_cols_.push_back(c);
+  };
+  for (int i = 0; i < kNz; ++i) add_j(i, Z(0, i));
+  for (int k = 0; k < n_; ++k) {
+    const int r0 = RowStage(k);
+    for (int j = 0; j < kNu; ++j) {
+      add_j(r0 + j, U(k, j));
+      if (k > 0) add_j(r0 + j, U(k - 1, j));
+    }
+    for (int t = 0; t < 2; ++t) {
+      add_j(r0 + kNu + t, Z(k, kS));
+      add_j(r0 + kNu + t, Z(k, kN));
+      add_j(r0 + kNu + t, SlackTrack(k));
+    }
+    for (int f = 0; f < 2; ++f) {
+      for (int i = 0; i < kNz; ++i) add_j(r0 + kNu + 2 + f, Z(k, i));
+      add_j(r0 + kNu + 2 + f, SlackFriction(k));
+    }
+    for (int i = 0; i < kNz; ++i) {
+      const int r = r0 + kNu + 4 + i;
+      add_j(r, Z(k + 1, i));
+      for (int w = 0; w < kNw; ++w) add_j(r, Z(k, 0) + w);
+    }
+  }
+  for (int t = 0; t < 2; ++t) {
+    add_j(RowFinalTrack() + t, Z(n_, kS));
+    add_j(RowFinalTrack() + t, Z(n_, kN));
+    add_j(RowFinalTrack() + t, SlackTrack(n_));
+  }
+
+  // Hessian sparsity (lower triangle, no duplicates).
+  auto add_h = [this](int r, int c) {
+    hess_rows_.push_back(std::max(r, c));
+    hess_cols_.push_back(std::min(r, c));
+  };
+  for (int k = 0; k < n_; ++k) {
+    hess_block_begin_.push_back(static_cast<int>(hess_rows_.size()));
+    for (int a = 0; a < kNw; ++a)
+      for (int b = 0; b <= a; ++b) add_h(Z(k, 0) + a, Z(k, 0) + b);
+    hess_slack_begin_.push_back(static_cast<int>(hess_rows_.size()));
+    add_h(SlackTrack(k), SlackTrack(k));
+    add_h(SlackFriction(k), SlackFriction(k));
+    hess_cross_begin_.push_back(static_cast<int>(hess_rows_.size()));
+    if (k > 0)
+      for (int j = 0; j < kNu; ++j) add_h(U(k, j), U(k - 1, j));
+  }
+  hess_block_begin_final_ = static_cast<int>(hess_rows_.size());
+  for (int a = 0; a < kNz; ++a)
+    for (int b = 0; b <= a; ++b) add_h(Z(n_, 0) + a, Z(n_, 0) + b);
+  hess_slack_begin_.push_back(static_cast<int>(hess_rows_.size()));
+  add_h(SlackTrack(n_), SlackTrack(n_));
+}
+
+void NmpcProblem::SetData(const PathReference* ref, const PathState<double>& z_init, const InputVector<double>& u_prev,
+                          int gear) noexcept {
+  ctx_.ref = ref;
+  ctx_.gear = gear;
+  z_init_ = z_init;
+  for (int j = 0; j < kNu; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    u_prev_[uj] = std::clamp(u_prev[uj], u_lo_[uj], u_hi_[uj]);
+  }
+}
+
+double NmpcProblem::VariableScale(int v) const {
+  const int k = v / kStride;
+  const int i = v % kStride;
+  if (k == n_) return i < kNz ? kStateScale[static_cast<std::size_t>(i)] : 1.0;
+  if (i < kNz) return kStateScale[static_cast<std::size_t>(i)];
+  if (i < kNw) return kInputScale[static_cast<std::size_t>(i - kNz)];
+  return 1.0;
+}
+
+PathState<double> NmpcProblem::StateAt(const double* x, int k) const noexcept {
+  PathState<double> z;
+  for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)];
+  return z;
+}
+InputVector<double> NmpcProblem::InputAt(const double* x, int k) const noexcept {
+  InputVector<double> u;
+  for (int j = 0; j < kNu; ++j) u[static_cast<std::size_t>(j)] = x[U(k, j)] * kInputScale[static_cast<std::size_t>(j)];
+  return u;
+}
+void NmpcProblem::SetState(int k, const PathState<double>& z, double* x) const noexcept {
+  for (int i = 0; i < kNz; ++i) x[Z(k, i)] = z[static_cast<std::size_t>(i)] / kStateScale[static_cast<std::size_t>(i)];
+}
+void NmpcProblem::SetInput(int k, const InputVector<double>& u, double* x) const noexcept {
+  for (int j = 0; j < kNu; ++j) x[U(k, j)] = u[static_cast<std::size_t>(j)] / kInputScale[static_cast<std::size_t>(j)];
+}
+
+void NmpcProblem::Bounds(double* x_l, double* x_u, double* g_l, double* g_u) const noexcept {
+  const int nv = num_variables();
+  for (int v = 0; v < nv; ++v) {
+    x_l[v] = -kInf;
+    x_u[v] = kInf;
+  }
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      x_l[U(k, j)] = u_lo_[uj] / kInputScale[uj];
+      x_u[U(k, j)] = u_hi_[uj] / kInputScale[uj];
+    }
+    x_l[SlackFriction(k)] = 0.0;
+  }
+  for (int k = 0; k <= n_; ++k) x_l[SlackTrack(k)] = 0.0;
+
+  for (int i = 0; i < kNz; ++i) {
+    g_l[i] = g_u[i] = z_init_[static_cast<std::size_t>(i)] / kStateScale[static_cast<std::size_t>(i)];
+  }
+  const double inner = opt_.vehicle_half_width_m + opt_.track_margin_m;
+  auto track_rows = [&](int r) {
+    g_l[r] = -kInf;
+    g_u[r] = -inner;  // n - sigma - w_left(s) <= -(half width + margin)
+    g_l[r + 1] = inner;
+    g_u[r + 1] = kInf;  // n + sigma + w_right(s) >= half width + margin
+  };
+  for (int k = 0; k < n_; ++k) {
+    const int r0 = RowStage(k);
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      const double d = du_max_[uj] / kInputScale[uj];
+      const double center = k == 0 ? u_prev_[uj] / kInputScale[uj] : 0.0;
+      g_l[r0 + j] = center - d;
+      g_u[r0 + j] = center + d;
+    }
+    track_rows(r0 + kNu);
+    for (int f = 0; f < 2; ++f) {
+      g_l[r0 + kNu + 2 + f] = -kInf;
+      g_u[r0 + kNu + 2 + f] = opt_.friction_utilisation_max;
+    }
+    for (int i = 0; i < kNz; ++i) g_l[r0 + kNu + 4 + i] = g_u[r0 + kNu + 4 + i] = 0.0;
+  }
+  track_rows(RowFinalTrack());
+}
+
+double NmpcProblem::Objective(const double* x) const noexcept {
+  const PathReference& ref = *ctx_.ref;
+  double f = 0.0;
+  for (int k = 1; k <= n_; ++k) {
+    const double w = k == n_ ? opt_.terminal_weight : 1.0;
+    const double s = x[Z(k, kS)] * kStateScale[kS];
+    const double n = x[Z(k, kN)] * kStateScale[kN];
+    const double mu = x[Z(k, kMu)] * kStateScale[kMu];
+    const double ev = x[Z(k, models::kVx)] * kStateScale[models::kVx] - ref.Interpolate(ref.v_ref_mps, s);
+    f += w * (q_n_ * n * n + q_mu_ * mu * mu + q_v_ * ev * ev);
+  }
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      const double prev = k == 0 ? u_prev_[uj] : x[U(k - 1, j)] * kInputScale[uj];
+      const double du = x[U(k, j)] * kInputScale[uj] - prev;
+      f += q_du_[uj] * du * du;
+    }
+    f += opt_.brake_cost_per_MPa * x[U(k, kBrakeCmd)] * kInputScale[kBrakeCmd] / 1000.0;
+    const double sf = x[SlackFriction(k)];
+    f += opt_.slack_l1_weight * sf + opt_.slack_l2_weight * sf * sf;
+  }
+  for (int k = 0; k <= n_; ++k) {
+    const double st = x[SlackTrack(k)];
+    f += opt_.slack_l1_weight * st + opt_.slack_l2_weight * st * st;
+  }
+  return f;
+}
+
+void NmpcProblem::ObjectiveGradient(const double* x, double* grad) const noexcept {
+  const PathReference& ref = *ctx_.ref;
+  const int nv = num_variables();
+  for (int v = 0; v < nv; ++v) grad[v] = 0.0;
+  for (int k = 1; k <= n_; ++k) {
+    const double w = k == n_ ? opt_.terminal_weight : 1.0;
+    const double s = x[Z(k, kS)] * kStateScale[kS];
+    const double n = x[Z(k, kN)] * kStateScale[kN];
+    const double mu = x[Z(k, kMu)] * kStateScale[kMu];
+    const double ev = x[Z(k, models::kVx)] * kStateScale[models::kVx] - ref.Interpolate(ref.v_ref_mps, s);
+    const double slope = ref.Slope(ref.v_ref_mps, s);
+    grad[Z(k, kN)] += w * 2.0 * q_n_ * n * kStateScale[kN];
+    grad[Z(k, kMu)] += w * 2.0 * q_mu_ * mu * kStateScale[kMu];
+    grad[Z(k, models::kVx)] += w * 2.0 * q_v_ * ev * kStateScale[models::kVx];
+    grad[Z(k, kS)] += -w * 2.0 * q_v_ * ev * slope * kStateScale[kS];
+  }
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      const double prev = k == 0 ? u_prev_[uj] : x[U(k - 1, j)] * kInputScale[uj];
+      const double du = x[U(k, j)] * kInputScale[uj] - prev;
+      grad[U(k, j)] += 2.0 * q_du_[uj] * du * kInputScale[uj];
+      if (k > 0) grad[U(k - 1, j)] -= 2.0 * q_du_[uj] * du * kInputScale[uj];
+    }
+    grad[U(k, kBrakeCmd)] += opt_.brake_cost_per_MPa * kInputScale[kBrakeCmd] / 1000.0;
+    grad[SlackFriction(k)] += opt_.slack_l1_weight + 2.0 * opt_.slack_l2_weight * x[SlackFriction(k)];
+  }
+  for (int k = 0; k <= n_; ++k) {
+    grad[SlackTrack(k)] += opt_.slack_l1_weight + 2.0 * opt_.slack_l2_weight * x[SlackTrack(k)];
+  }
+}
+
+void NmpcProblem::Constraints(const double* x, double* g) const noexcept {
+  const PathReference& ref = *ctx_.ref;
+  for (int i = 0; i < kNz; ++i) g[i] = x[Z(0, i)];
+  auto track = [&](int k, int r) {
+    const double s = x[Z(k, kS)] * kStateScale[kS];
+    const double n = x[Z(k, kN)] * kStateScale[kN];
+    const double st = x[SlackTrack(k)];
+    g[r] = n - st - ref.Interpolate(ref.width_left_m, s);
+    g[r + 1] = n + st + ref.Interpolate(ref.width_right_m, s);
+  };
+  for (int k = 0; k < n_; ++k) {
+    const int r0 = RowStage(k);
+    for (int j = 0; j < kNu; ++j) g[r0 + j] = x[U(k, j)] - (k > 0 ? x[U(k - 1, j)] : 0.0);
+    track(k, r0 + kNu);
+    const PathState<double> z = StateAt(x, k);
+    double uf = 0.0, ur = 0.0;
+    ComputeUtilisation(ctx_, z, &uf, &ur);
+    g[r0 + kNu + 2] = uf - x[SlackFriction(k)];
+    g[r0 + kNu + 3] = ur - x[SlackFriction(k)];
+    PathState<double> z1;
+    IntegrateInterval(ctx_, z, InputAt(x, k), opt_.interval_s, opt_.substeps_per_interval, &z1);
+    for (int i = 0; i < kNz; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      g[r0 + kNu + 4 + i] = x[Z(k + 1, i)] - z1[ui] / kStateScale[ui];
+    }
+  }
+  track(n_, RowFinalTrack());
+}
+
+void NmpcProblem::JacobianStructure(int* rows, int* cols) const noexcept {
+  std::copy(jac_rows_.begin(), jac_rows_.end(), rows);
+  std::copy(jac_cols_.begin(), jac_cols_.end(), cols);
+}
+
+void NmpcProblem::JacobianValues(const double* x, double* values) const noexcept {
+  const PathReference& ref = *ctx_.ref;
+  int p = 0;
+  for (int i = 0; i < kNz; ++i) values[p++] = 1.0;
+  auto track = [&](int k) {
+    const double s = x[Z(k, kS)] * kStateScale[kS];
+    const double dl = ref.Slope(ref.width_left_m, s) * kStateScale[kS];
+    const double dr = ref.Slope(ref.width_right_m, s) * kStateScale[kS];
+    values[p++] = -dl;
+    values[p++] = kStateScale[kN];
+    values[p++] = -1.0;
+    values[p++] = dr;
+    values[p++] = kStateScale[kN];
+    values[p++] = 1.0;
+  };
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < kNu; ++j) {
+      values[p++] = 1.0;
+      if (k > 0) values[p++] = -1.0;
+    }
+    track(k);
+    {
+      PathState<Ad10> z;
+      for (int i = 0; i < kNz; ++i)
+        z[static_cast<std::size_t>(i)] =
+            SeedFirstOrder<kNz>(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)], kStateScale[static_cast<std::size_t>(i)], i);
+      Ad10 uf, ur;
+      ComputeUtilisation(ctx_, z, &uf, &ur);
+      for (int i = 0; i < kNz; ++i) values[p++] = uf.derivatives()[i];
+      values[p++] = -1.0;
+      for (int i = 0; i < kNz; ++i) values[p++] = ur.derivatives()[i];
+      values[p++] = -1.0;
+    }
+    PathState<Ad13> z;
+    InputVector<Ad13> u;
+    for (int i = 0; i < kNz; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      z[ui] = SeedFirstOrder<kNw>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
+    }
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      u[uj] = SeedFirstOrder<kNw>(x[U(k, j)] * kInputScale[uj], kInputScale[uj], kNz + j);
+    }
+    PathState<Ad13> z1;
+    IntegrateInterval(ctx_, z, u, opt_.interval_s, opt_.substeps_per_interval, &z1);
+    for (int i = 0; i < kNz; ++i) {
+      const double inv = 1.0 / kStateScale[static_cast<std::size_t>(i)];
+      values[p++] = 1.0;
+      for (int w = 0; w < kNw; ++w) values[p++] = -z1[static_cast<std::size_t>(i)].derivatives()[w] * inv;
+    }
+  }
+  track(n_);
+}
+
+void NmpcProblem::HessianStructure(int* rows, int* cols) const noexcept {
+  std::copy(hess_rows_.begin(), hess_rows_.end(), rows);
+  std::copy(hess_cols_.begin(), hess_cols_.end(), cols);
+}
+
+int NmpcProblem::HessBlockIndex(int k, int a, int b) const {
+  const int begin = k < n_ ? hess_block_begin_[static_cast<std::size_t>(k)] : hess_block_begin_final_;
+  return begin + Tri(a, b);
+}
+
+void NmpcProblem::HessianValues(const double* x, double obj_factor, const double* lambda, double* values) const noexcept {
+  const PathReference& ref = *ctx_.ref;
+  const int nh = hessian_nonzeros();
+  for (int i = 0; i < nh; ++i) values[i] = 0.0;
+
+  // Cost: tracking terms at nodes 1..N.
+  for (int k = 1; k <= n_; ++k) {
+    const double w = obj_factor * (k == n_ ? opt_.terminal_weight : 1.0);
+    const double s = x[Z(k, kS)] * kStateScale[kS];
+    const double slope = ref.Slope(ref.v_ref_mps, s);
+    const double cs = kStateScale[kS], cv = kStateScale[models::kVx];
+    values[HessBlockIndex(k, kN, kN)] += w * 2.0 * q_n_ * kStateScale[kN] * kStateScale[kN];
+    values[HessBlockIndex(k, kMu, kMu)] += w * 2.0 * q_mu_ * kStateScale[kMu] * kStateScale[kMu];
+    values[HessBlockIndex(k, models::kVx, models::kVx)] += w * 2.0 * q_v_ * cv * cv;
+    values[HessBlockIndex(k, kS, kS)] += w * 2.0 * q_v_ * slope * slope * cs * cs;
+    values[HessBlockIndex(k, models::kVx, kS)] += -w * 2.0 * q_v_ * slope * cs * cv;
+  }
+  // Cost: input steps and slacks.
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      const double h = obj_factor * 2.0 * q_du_[uj] * kInputScale[uj] * kInputScale[uj];
+      values[HessBlockIndex(k, kNz + j, kNz + j)] += h;
+      if (k > 0) {
+        values[HessBlockIndex(k - 1, kNz + j, kNz + j)] += h;
+        values[hess_cross_begin_[static_cast<std::size_t>(k)] + j] += -h;
+      }
+    }
+    values[hess_slack_begin_[static_cast<std::size_t>(k)]] += obj_factor * 2.0 * opt_.slack_l2_weight;
+    values[hess_slack_begin_[static_cast<std::size_t>(k)] + 1] += obj_factor * 2.0 * opt_.slack_l2_weight;
+  }
+  values[hess_slack_begin_[static_cast<std::size_t>(n_)]] += obj_factor * 2.0 * opt_.slack_l2_weight;
+
+  // Constraints: friction utilisation (states only) and the dynamics (states and inputs).
+  for (int k = 0; k < n_; ++k) {
+    const int r0 = RowStage(k);
+    const double lf = lambda[r0 + kNu + 2];
+    const double lr = lambda[r0 + kNu + 3];
+    if (lf != 0.0 || lr != 0.0) {
+      PathState<Ad2nd10> z;
+      for (int i = 0; i < kNz; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        z[ui] = SeedSecondOrder<kNz>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
+      }
+      Ad2nd10 uf, ur;
+      ComputeUtilisation(ctx_, z, &uf, &ur);
+      const Ad2nd10 l = lf * uf + lr * ur;
+      for (int a = 0; a < kNz; ++a)
+        for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += l.derivatives()[a].derivatives()[b];
+    }
+    PathState<Ad2nd13> z;
+    InputVector<Ad2nd13> u;
+    for (int i = 0; i < kNz; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      z[ui] = SeedSecondOrder<kNw>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
+    }
+    for (int j = 0; j < kNu; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      u[uj] = SeedSecondOrder<kNw>(x[U(k, j)] * kInputScale[uj], kInputScale[uj], kNz + j);
+    }
+    PathState<Ad2nd13> z1;
+    IntegrateInterval(ctx_, z, u, opt_.interval_s, opt_.substeps_per_interval, &z1);
+    // g_dyn_i = z_{k+1,i} - F_i / scale_i: its Hessian is -Hessian(F_i) / scale_i.
+    Ad2nd13 l = Ad2nd13(0.0);
+    for (int i = 0; i < kNz; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      const double li = lambda[r0 + kNu + 4 + i];
+      if (li != 0.0) l = l + (-li / kStateScale[ui]) * z1[ui];
+    }
+    for (int a = 0; a < kNw; ++a)
+      for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += l.derivatives()[a].derivatives()[b];
+  }
+}
+
+double NmpcProblem::MaxEqualityViolation(const double* x) const noexcept {
+  double worst = 0.0;
+  for (int i = 0; i < kNz; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    worst = std::max(worst, std::abs(x[Z(0, i)] - z_init_[ui] / kStateScale[ui]));
+  }
+  for (int k = 0; k < n_; ++k) {
+    PathState<double> z1;
+    IntegrateInterval(ctx_, StateAt(x, k), InputAt(x, k), opt_.interval_s, opt_.substeps_per_interval, &z1);
+    for (int i = 0; i < kNz; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      worst = std::max(worst, std::abs(x[Z(k + 1, i)] - z1[ui] / kStateScale[ui]));
+    }
+  }
+  return std::isfinite(worst) ? worst : 1e300;
+}
+
+}  // namespace chicane::control::mpc

@@ -1,0 +1,3 @@
+chicane_test(control_mpc_test
+  SOURCES prediction_test.cpp derivatives_test.cpp closed_loop_test.cpp
+  DEPS chicane_mpc)

@@ -1,0 +1,174 @@
+// The NLP's exact derivatives against finite differences of the NLP's own functions at a random
+// point (fixed seed): objective gradient, constraint Jacobian (dense comparison, so a missing
+// sparsity entry fails too), and the Hessian of the Lagrangian against second differences of the
+// Lagrangian's value.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "control/mpc/nmpc_problem.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::control::mpc {
+namespace {
+
+class NmpcDerivativesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    opt.horizon_steps = 3;
+    problem = std::make_unique<NmpcProblem>(p, opt);
+    // One straight segment of the reference (no interpolation kinks inside the difference
+    // stencils) with every field varying along s, so their slopes enter the derivatives.
+    ref.size = 2;
+    ref.s_m = {};
+    ref.s_m[0] = 0.0;
+    ref.s_m[1] = 300.0;
+    ref.kappa_radpm[0] = 0.002;
+    ref.kappa_radpm[1] = 0.004;
+    ref.v_ref_mps[0] = 40.0;
+    ref.v_ref_mps[1] = 46.0;
+    ref.width_left_m[0] = 5.0;
+    ref.width_left_m[1] = 6.0;
+    ref.width_right_m[0] = 4.0;
+    ref.width_right_m[1] = 5.5;
+    ref.bank_rad[0] = 0.0;
+    ref.bank_rad[1] = 0.15;
+
+    std::mt19937 rng(20261213);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    PathState<double> z0{};
+    x.assign(static_cast<std::size_t>(problem->num_variables()), 0.0);
+    for (int k = 0; k <= opt.horizon_steps; ++k) {
+      PathState<double> z;
+      z[kS] = 10.0 + 2.1 * k + 0.3 * uni(rng);
+      z[kN] = 1.0 * uni(rng);
+      z[kMu] = 0.05 * uni(rng);
+      // vx stays inside one segment of the engine torque curve in 6th gear (3000..4000 rpm).
+      z[models::kVx] = 42.0 + 1.5 * uni(rng);
+      z[models::kVy] = 0.3 * uni(rng);
+      z[models::kYawRate] = z[models::kVx] * 0.003 + 0.05 * uni(rng);
+      z[models::kSteer] = 0.01 + 0.01 * uni(rng);
+      z[models::kThrottle] = 30.0 + 10.0 * uni(rng);
+      z[models::kBrakeFront] = 250.0 + 150.0 * uni(rng);
+      z[models::kBrakeRear] = 250.0 + 150.0 * uni(rng);
+      if (k == 0) z0 = z;
+      problem->SetState(k, z, x.data());
+      if (k < opt.horizon_steps) {
+        // Steering command within the actuator's rate limit of the state (no clamp kink).
+        problem->SetInput(k, InputVector<double>{z[models::kSteer] + 0.01 * uni(rng), 30.0 + 10.0 * uni(rng),
+                                                 250.0 + 150.0 * uni(rng)},
+                          x.data());
+        x[static_cast<std::size_t>(problem->SlackFriction(k))] = 0.3 + 0.2 * uni(rng);
+      }
+      x[static_cast<std::size_t>(problem->SlackTrack(k))] = 0.3 + 0.2 * uni(rng);
+    }
+    problem->SetData(&ref, z0, InputVector<double>{0.012, 28.0, 200.0}, 6);
+    lambda.resize(static_cast<std::size_t>(problem->num_constraints()));
+    for (double& l : lambda) l = uni(rng);
+  }
+
+  double Lagrangian(const std::vector<double>& v) const {
+    std::vector<double> g(lambda.size());
+    problem->Constraints(v.data(), g.data());
+    double l = obj_factor * problem->Objective(v.data());
+    for (std::size_t i = 0; i < g.size(); ++i) l += lambda[i] * g[i];
+    return l;
+  }
+
+  models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  NmpcOptions opt;
+  std::unique_ptr<NmpcProblem> problem;
+  PathReference ref;
+  std::vector<double> x, lambda;
+  double obj_factor = 0.7;
+};
+
+TEST_F(NmpcDerivativesTest, GradientMatchesFiniteDifferences) {
+  const int n = problem->num_variables();
+  std::vector<double> grad(static_cast<std::size_t>(n));
+  problem->ObjectiveGradient(x.data(), grad.data());
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> xp = x, xm = x;
+    const double h = 1e-6;
+    xp[static_cast<std::size_t>(i)] += h;
+    xm[static_cast<std::size_t>(i)] -= h;
+    const double fd = (problem->Objective(xp.data()) - problem->Objective(xm.data())) / (2.0 * h);
+    EXPECT_NEAR(grad[static_cast<std::size_t>(i)], fd, 1e-5 * (1.0 + std::abs(fd))) << "variable " << i;
+  }
+}
+
+TEST_F(NmpcDerivativesTest, JacobianMatchesFiniteDifferencesEverywhere) {
+  const int n = problem->num_variables();
+  const int m = problem->num_constraints();
+  const int nnz = problem->jacobian_nonzeros();
+  std::vector<int> rows(static_cast<std::size_t>(nnz)), cols(static_cast<std::size_t>(nnz));
+  std::vector<double> values(static_cast<std::size_t>(nnz));
+  problem->JacobianStructure(rows.data(), cols.data());
+  problem->JacobianValues(x.data(), values.data());
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
+  for (int e = 0; e < nnz; ++e) {
+    const auto k = static_cast<std::size_t>(e);
+    jac(rows[k], cols[k]) += values[k];
+  }
+  Eigen::MatrixXd fd(m, n);
+  std::vector<double> gp(static_cast<std::size_t>(m)), gm(static_cast<std::size_t>(m));
+  for (int j = 0; j < n; ++j) {
+    std::vector<double> xp = x, xm = x;
+    const double h = 1e-6;
+    xp[static_cast<std::size_t>(j)] += h;
+    xm[static_cast<std::size_t>(j)] -= h;
+    problem->Constraints(xp.data(), gp.data());
+    problem->Constraints(xm.data(), gm.data());
+    for (int i = 0; i < m; ++i) fd(i, j) = (gp[static_cast<std::size_t>(i)] - gm[static_cast<std::size_t>(i)]) / (2.0 * h);
+  }
+  int checked_nonzero = 0;
+  for (int i = 0; i < m; ++i) {
+    for (int j = 0; j < n; ++j) {
+      EXPECT_NEAR(jac(i, j), fd(i, j), 1e-6 * (1.0 + std::abs(fd(i, j)))) << "row " << i << " col " << j;
+      if (std::abs(fd(i, j)) > 1e-8) ++checked_nonzero;
+    }
+  }
+  EXPECT_GT(checked_nonzero, 300);  // the comparison covers the dense dynamics blocks
+}
+
+TEST_F(NmpcDerivativesTest, HessianOfLagrangianMatchesSecondDifferences) {
+  const int n = problem->num_variables();
+  const int nnz = problem->hessian_nonzeros();
+  std::vector<int> rows(static_cast<std::size_t>(nnz)), cols(static_cast<std::size_t>(nnz));
+  std::vector<double> values(static_cast<std::size_t>(nnz));
+  problem->HessianStructure(rows.data(), cols.data());
+  problem->HessianValues(x.data(), obj_factor, lambda.data(), values.data());
+  Eigen::MatrixXd hess = Eigen::MatrixXd::Zero(n, n);
+  for (int e = 0; e < nnz; ++e) {
+    const auto k = static_cast<std::size_t>(e);
+    ASSERT_GE(rows[k], cols[k]) << "Ipopt wants the lower triangle";
+    hess(rows[k], cols[k]) += values[k];
+  }
+  const double h = 1e-3;
+  int nonzero = 0;
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      auto at = [&](double di, double dj) {
+        std::vector<double> v = x;
+        v[static_cast<std::size_t>(i)] += di;
+        v[static_cast<std::size_t>(j)] += dj;
+        return Lagrangian(v);
+      };
+      const double fd = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4.0 * h * h);
+      const double err = std::abs(hess(i, j) - fd) / (1.0 + std::abs(fd));
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 2e-4) << "entry (" << i << ", " << j << "): exact " << hess(i, j) << " fd " << fd;
+      if (std::abs(fd) > 1e-4) ++nonzero;
+    }
+  }
+  EXPECT_GT(nonzero, 150);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+}  // namespace
+}  // namespace chicane::control::mpc

@@ -1,0 +1,197 @@
+// Identification on logs made by the simulator with known tyres (the model's axle stiffness at
+// the load of the data is the truth).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "identification/identify.h"
+#include "models/vehicle_params.h"
+#include "tests/identification/sim_logs.h"
+
+namespace chicane::identification {
+namespace {
+
+using testing::MakeSimLog;
+using testing::SimLogSpec;
+using testing::SimTruth;
+
+models::VehicleParams Av24() { return models::LoadVehicleParams(models::DefaultVehicleFile()); }
+
+struct Limits {
+  double front, rear;
+};
+Limits SlipLimits(const models::VehicleParams& p, const IdentifyOptions& o) {
+  // The same rule Identify applies (at a representative load: the limit hardly depends on it).
+  return {SmallSlipLimit(p.tyre_front, 3500.0, o.linear_region_deviation),
+          SmallSlipLimit(p.tyre_rear, 5000.0, o.linear_region_deviation)};
+}
+
+TEST(IdentifySim, NoiseFreeStiffnessWithinHalfPercent) {
+  const models::VehicleParams p = Av24();
+  IdentifyOptions o;
+  const Limits lim = SlipLimits(p, o);
+  SimLogSpec spec;
+  SimTruth truth;
+  const LogData log = MakeSimLog(p, spec, lim.front, lim.rear, &truth);
+  const IdentificationResult r = Identify(log, p, o, &p);
+  ASSERT_TRUE(r.ok) << r.message;
+  const double ef = r.front.linear.stiffness_N_per_rad / truth.stiffness_front_N_per_rad - 1.0;
+  const double er = r.rear.linear.stiffness_N_per_rad / truth.stiffness_rear_N_per_rad - 1.0;
+  std::printf("noise-free: front %.1f (truth %.1f at %.1f N, err %.4f %%), rear %.1f (truth %.1f at %.1f N, err %.4f %%), delay %.4f s\n",
+              r.front.linear.stiffness_N_per_rad, truth.stiffness_front_N_per_rad, truth.load_front_N, 100 * ef,
+              r.rear.linear.stiffness_N_per_rad, truth.stiffness_rear_N_per_rad, truth.load_rear_N, 100 * er, r.delay_s);
+  EXPECT_LT(std::abs(ef), 0.005);
+  EXPECT_LT(std::abs(er), 0.005);
+  EXPECT_LT(std::abs(r.delay_s), 0.005);
+  EXPECT_NEAR(r.front.linear.load_N, truth.load_front_N, 0.01 * truth.load_front_N);
+  EXPECT_NEAR(r.rear.linear.load_N, truth.load_rear_N, 0.01 * truth.load_rear_N);
+  // The ramp-steer reaches far into the front curve: its Pacejka parameters come back.
+  std::printf("front pacejka B %.3f C %.3f D %.3f E %.3f ident %d cond %.3g; rear B %.3f C %.3f D %.3f E %.3f ident %d cond %.3g\n",
+              r.front.pacejka.params[0], r.front.pacejka.params[1], r.front.pacejka.params[2], r.front.pacejka.params[3],
+              r.front.pacejka.identifiable, r.front.pacejka.condition_number, r.rear.pacejka.params[0],
+              r.rear.pacejka.params[1], r.rear.pacejka.params[2], r.rear.pacejka.params[3], r.rear.pacejka.identifiable,
+              r.rear.pacejka.condition_number);
+  std::printf("validation: r rmse prior %.5f ident %.5f; vy prior %.5f ident %.5f (%d windows)\n",
+              r.validation.yaw_rate_rmse_prior_radps, r.validation.yaw_rate_rmse_identified_radps,
+              r.validation.vy_rmse_prior_mps, r.validation.vy_rmse_identified_mps, r.validation.windows);
+  for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+}  // namespace
+}  // namespace chicane::identification
+
+namespace chicane::identification {
+namespace {
+
+#ifndef CHICANE_IDENTIFICATION_SEEDS
+#define CHICANE_IDENTIFICATION_SEEDS 20
+#endif
+
+struct SeedStats {
+  int n = 0, cover_front = 0, cover_rear = 0;
+  double max_error = 0.0, max_delay_error_s = 0.0;
+};
+
+/// Many seeds with the noise and a dead time drawn in [0.03, 0.07] s for each seed.
+SeedStats RunSeeds(SteeringSource steering, int seeds) {
+  const models::VehicleParams p = Av24();
+  IdentifyOptions o;
+  const Limits lim = SlipLimits(p, o);
+  SeedStats st;
+  std::mt19937_64 draw(4242);
+  std::uniform_real_distribution<double> dead(0.03, 0.07);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    SimLogSpec spec;
+    spec.noise = testing::RealisticNoise();
+    spec.seed = static_cast<std::uint64_t>(seed);
+    spec.steering_dead_time_s = dead(draw);
+    spec.steering = steering;
+    SimTruth truth;
+    const LogData log = MakeSimLog(p, spec, lim.front, lim.rear, &truth);
+    const IdentificationResult r = Identify(log, p, o, nullptr);
+    EXPECT_TRUE(r.ok) << "seed " << seed << ": " << r.message;
+    if (!r.ok) continue;
+    const double tf = truth.stiffness_front_N_per_rad, tr = truth.stiffness_rear_N_per_rad;
+    const auto& f = r.front.linear;
+    const auto& b = r.rear.linear;
+    const double ef = f.stiffness_N_per_rad / tf - 1.0, er = b.stiffness_N_per_rad / tr - 1.0;
+    EXPECT_LT(std::abs(ef), 0.05) << "seed " << seed;
+    EXPECT_LT(std::abs(er), 0.05) << "seed " << seed;
+    ++st.n;
+    st.cover_front += f.ci95_low <= tf && tf <= f.ci95_high;
+    st.cover_rear += b.ci95_low <= tr && tr <= b.ci95_high;
+    st.max_error = std::max({st.max_error, std::abs(ef), std::abs(er)});
+    const double true_delay = steering == SteeringSource::kCommand ? spec.steering_dead_time_s : 0.0;
+    st.max_delay_error_s = std::max(st.max_delay_error_s, std::abs(r.delay_s - true_delay));
+  }
+  std::printf("%d seeds: 95 %% interval covers the truth front %d, rear %d; largest error %.2f %%, largest delay "
+              "error %.1f ms\n",
+              st.n, st.cover_front, st.cover_rear, 100.0 * st.max_error, 1e3 * st.max_delay_error_s);
+  return st;
+}
+
+TEST(IdentifySim, NoisyCommandWithUnknownDeadTimeManySeeds) {
+  // The log carries the steering command: the dead time (0.03-0.07 s, on top of the model's
+  // actuator lag) must be found from the response, then the stiffness within 5 %.
+  const int seeds = CHICANE_IDENTIFICATION_SEEDS;
+  const SeedStats st = RunSeeds(SteeringSource::kCommand, seeds);
+  ASSERT_EQ(st.n, seeds);
+  EXPECT_GE(st.cover_front, static_cast<int>(std::ceil(0.9 * seeds)));
+  EXPECT_GE(st.cover_rear, static_cast<int>(std::ceil(0.9 * seeds)));
+  EXPECT_LT(st.max_delay_error_s, 0.005);
+}
+
+TEST(IdentifySim, NoisyMeasuredSteeringManySeeds) {
+  // The measured road-wheel angle (sensor noise 1e-3 rad): the plant's dead time is upstream of
+  // it, so the delay found must be about zero.
+  const int seeds = std::max(10, CHICANE_IDENTIFICATION_SEEDS / 2);
+  const SeedStats st = RunSeeds(SteeringSource::kMeasured, seeds);
+  ASSERT_EQ(st.n, seeds);
+  EXPECT_GE(st.cover_front, static_cast<int>(std::ceil(0.9 * seeds)));
+  EXPECT_GE(st.cover_rear, static_cast<int>(std::ceil(0.9 * seeds)));
+  EXPECT_LT(st.max_delay_error_s, 0.005);
+}
+
+TEST(IdentifySim, IdentifiedVehicleIsAcceptedAndValidationImprovesOnAWrongPrior) {
+  // Prior tyres 30 % too stiff: the identified vehicle must predict the held-out sweep better.
+  const models::VehicleParams truth = Av24();
+  models::VehicleParams prior = truth;
+  prior.tyre_front.pacejka_B *= 1.3;
+  prior.tyre_rear.pacejka_B *= 1.3;
+  prior.tyre_front.cornering_stiffness_per_load_per_rad *= 1.3;
+  prior.tyre_rear.cornering_stiffness_per_load_per_rad *= 1.3;
+  IdentifyOptions o;
+  const Limits lim = SlipLimits(truth, o);
+  SimLogSpec spec;
+  spec.noise = testing::RealisticNoise();
+  SimTruth t;
+  const LogData log = MakeSimLog(truth, spec, lim.front, lim.rear, &t);
+  const IdentificationResult r = Identify(log, prior, o, &truth);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_NEAR(r.front.linear.stiffness_N_per_rad / t.stiffness_front_N_per_rad, 1.0, 0.05);
+  EXPECT_NEAR(r.rear.linear.stiffness_N_per_rad / t.stiffness_rear_N_per_rad, 1.0, 0.05);
+  ASSERT_TRUE(r.validation.ok) << r.validation.message;
+  EXPECT_LT(r.validation.yaw_rate_rmse_identified_radps, r.validation.yaw_rate_rmse_prior_radps);
+  EXPECT_LT(r.validation.vy_rmse_identified_mps, r.validation.vy_rmse_prior_mps);
+  // identified.yaml round trip: a complete vehicle file the loader accepts, with the new tyres.
+  const models::VehicleParams back =
+      models::LoadVehicleParamsFromString(models::VehicleParamsToYaml(r.identified), "identified.yaml");
+  EXPECT_NEAR(models::AxleCorneringStiffness(back.tyre_front, t.load_front_N) / t.stiffness_front_N_per_rad, 1.0, 0.05);
+  EXPECT_NEAR(models::AxleCorneringStiffness(back.tyre_rear, t.load_rear_N) / t.stiffness_rear_N_per_rad, 1.0, 0.05);
+  // Sensitivity: a heavier car means proportionally larger forces, so larger stiffness.
+  bool saw_mass = false;
+  for (const auto& s : r.sensitivity) {
+    if (s.parameter == "mass_kg" && s.perturbed > s.value) {
+      saw_mass = true;
+      EXPECT_GT(s.front_rel_change, 0.0);
+      EXPECT_GT(s.rear_rel_change, 0.0);
+    }
+  }
+  EXPECT_TRUE(saw_mass);
+  // The JSON carries the truth comparison.
+  const nlohmann::json j = ReportToJson(r, o);
+  EXPECT_TRUE(j["axles"]["front"].contains("truth"));
+  EXPECT_EQ(j["status"], "ok");
+}
+
+TEST(IdentifySim, TooLittleExcitationIsReported) {
+  // Straight driving (a tiny sweep): the fit must refuse rather than return a number.
+  const models::VehicleParams p = Av24();
+  IdentifyOptions o;
+  SimLogSpec spec;
+  spec.noise = testing::RealisticNoise();
+  spec.sweep_amplitude_rad = 1e-4;
+  spec.ramp_steer = false;
+  spec.validation_sweep = false;
+  const LogData log = MakeSimLog(p, spec, 0.01, 0.01, nullptr);
+  const IdentificationResult r = Identify(log, p, o, nullptr);
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.front.linear.ok);
+  EXPECT_NE(r.front.linear.message.find("too little excitation"), std::string::npos) << r.front.linear.message;
+}
+
+}  // namespace
+}  // namespace chicane::identification

@@ -7,6 +7,7 @@ heartbeats:
   monitor_joystick: true          # the simulated base station sends a heartbeat at 20 Hz
 cross_track_error_max_m: 3.5      # paper's lateral error threshold: stop beyond it
 yellow_speed_mps: 35.7632         # 80 mph (paper: the planner caps v_ref at 80 mph on yellow)
+caution_decel_mps2: 6.0           # OURS: the yellow cap ramps down at the planner's rate (a step would brake at the limit)
 # What localization loss does: controlled_stop (ours, default: keep tracking the raceline on
 # dead reckoning, decelerate inside the friction ellipse) or brake_hold_steering (the paper's car:
 # maximum brake, steering held at its last value).

@@ -79,6 +79,7 @@ bool SupervisorOptions::IsValid(std::string* error) const {
   else if (!in(joystick_timeout_s, 1e-6, 600.0)) bad = "joystick_timeout_s: outside (0, 600]";
   else if (!in(cross_track_error_max_m, 1e-6, 100.0)) bad = "cross_track_error_max_m: outside (0, 100]";
   else if (!in(yellow_speed_mps, 1e-6, 150.0)) bad = "yellow_speed_mps: outside (0, 150]";
+  else if (!in(caution_decel_mps2, 1e-6, 30.0)) bad = "caution_decel_mps2: outside (0, 30]";
   else if (!in(stop_decel_max_mps2, 1e-6, 30.0)) bad = "stop_decel_max_mps2: outside (0, 30]";
   else if (!in(stop_decel_min_mps2, 1e-6, stop_decel_max_mps2)) bad = "stop_decel_min_mps2: outside (0, stop_decel_max_mps2]";
   else if (!in(lateral_accel_max_mps2, 1e-6, 50.0)) bad = "lateral_accel_max_mps2: outside (0, 50]";
@@ -284,9 +285,10 @@ SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::S
         }
         break;
       case TrackFlag::kYellow:
-        if (state_ == SupervisorState::kNominal)
+        if (state_ == SupervisorState::kNominal) {
+          caution_cap_mps_ = std::max(speed, options_.yellow_speed_mps);
           Record(t, SafetyEventKind::kTrackFlagYellow, SafetyAction::kCapSpeed, SupervisorState::kCaution);
-        else
+        } else
           Record(t, SafetyEventKind::kTrackFlagYellow, SafetyAction::kNone, state_);
         break;
       case TrackFlag::kRed: EnterStop(t, speed, SafetyEventKind::kTrackFlagRed, false); break;
@@ -314,7 +316,10 @@ SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::S
   // 4. Speed cap.
   double cap = std::numeric_limits<double>::infinity();
   const planning::LocalPath& base = use_stop_path ? stop_path_ : live_path;
-  if (state_ == SupervisorState::kCaution) cap = options_.yellow_speed_mps;
+  if (state_ == SupervisorState::kCaution) {
+    caution_cap_mps_ = std::max(caution_cap_mps_ - options_.caution_decel_mps2 * dt, options_.yellow_speed_mps);
+    cap = caution_cap_mps_;
+  }
   if (state_ == SupervisorState::kCoordinatedStop && stop_ramp_active_) {
     double kappa = 0.0;
     const int m = std::min(base.size, 3);
@@ -337,6 +342,7 @@ SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::S
       ApplySpeedCap(cap, &capped_path_);
       path = &capped_path_;
     }
+    if (path->size > 1) out.v_ref_mps = path->points[1].v_ref_mps;
     out.controller_status = controller->Step(estimate, *path, t, cmd);
     out.controller_ran = true;
     out.using_stop_path = use_stop_path;

@@ -17,7 +17,8 @@
 //   - |cross-track error| > cross_track_error_max_m (3.5 m): coordinated stop.
 //   - joystick heartbeat older than joystick_timeout_s (5 s): coordinated stop.
 //   - controller status kFailed or kStopRequested: coordinated stop.
-//   - flags: track green -> nominal, yellow -> caution (speed capped at yellow_speed_mps = 80 mph),
+//   - flags: track green -> nominal, yellow -> caution (speed cap ramping at caution_decel_mps2
+//     down to yellow_speed_mps = 80 mph),
 //     red -> coordinated stop; vehicle black or checkered -> coordinated stop, purple -> emergency.
 //     Flag stops end when the flag returns to green; fault stops are latched until Reset().
 //   - coordinated stop at speed below standstill_speed_mps -> controlled shutdown (brake held).
@@ -99,6 +100,9 @@ struct SupervisorOptions {
   bool monitor_joystick = true;         ///< false: no base station (the joystick timeout is not checked)
   double cross_track_error_max_m = 3.5; ///< paper's lateral error threshold. Domain (0, 100].
   double yellow_speed_mps = 35.7632;    ///< 80 mph. Domain (0, 150].
+  /// Caution: the cap falls from the speed at the yellow flag to yellow_speed_mps at this rate
+  /// (the planner's ramp; a step would brake at the limit). Domain (0, 30].
+  double caution_decel_mps2 = 6.0;
   LocalizationLossPolicy localization_loss = LocalizationLossPolicy::kControlledStop;
   double stop_decel_max_mps2 = 8.0;     ///< x semi-axis of the stop's friction ellipse. Domain (0, 30].
   double stop_decel_min_mps2 = 2.0;     ///< least deceleration of a stop. Domain (0, stop_decel_max].
@@ -138,6 +142,7 @@ struct SupervisorOutput {
   bool using_stop_path = false;       ///< the controller tracked the supervisor's raceline path
   bool localization_lost = false, path_lost = false, joystick_lost = false;
   double speed_cap_mps = 0.0;         ///< cap applied to the path's speeds (inf: none)
+  double v_ref_mps = 0.0;             ///< speed of the path point the controller's speed loop uses (index 1)
   double stop_decel_mps2 = 0.0;       ///< deceleration of the current stop ramp (0: no ramp)
   double cross_track_error_m = 0.0;   ///< the error that was checked
 };
@@ -186,6 +191,7 @@ class Supervisor {
   bool fault_latched_ = false;
   bool stop_ramp_active_ = false;
   double stop_speed_cap_mps_ = 0.0;
+  double caution_cap_mps_ = 0.0;
   double t_previous_s_ = 0.0;
   bool has_previous_ = false;
   Command last_command_;

@@ -20,6 +20,7 @@ SupervisorOptions Parse(const YAML::Node& root, const std::string& origin) {
   hb.RejectUnknownKeys();
   top.Number("cross_track_error_max_m", 1e-6, 100.0, &o.cross_track_error_max_m);
   top.Number("yellow_speed_mps", 1e-6, 150.0, &o.yellow_speed_mps);
+  top.Number("caution_decel_mps2", 1e-6, 30.0, &o.caution_decel_mps2);
   int policy = static_cast<int>(o.localization_loss);
   top.Choice("localization_loss", {"controlled_stop", "brake_hold_steering"}, &policy);
   o.localization_loss = static_cast<LocalizationLossPolicy>(policy);

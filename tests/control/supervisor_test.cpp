@@ -195,11 +195,16 @@ TEST_F(SupervisorTest, YellowCapsSpeedGreenResumes) {
   EXPECT_EQ(o.state, SupervisorState::kCaution);
   EXPECT_EQ(CtState(o.state), 8);
   EXPECT_EQ(Last().action, SafetyAction::kCapSpeed);
+  EXPECT_DOUBLE_EQ(o.speed_cap_mps, kV);  // the ramp starts at the current speed
+  o = StepAt(0.02);
+  EXPECT_NEAR(o.speed_cap_mps, kV - 6.0 * 0.02, 1e-12);
+  for (int k = 2; k <= 200; ++k) o = StepAt(0.02 * k);  // 4 s at 6 m/s^2 reaches 80 mph (after 2.37 s)
   EXPECT_DOUBLE_EQ(o.speed_cap_mps, 35.7632);
+  EXPECT_DOUBLE_EQ(o.v_ref_mps, 35.7632);
   // v_ref 35.76 at 50 m/s: dv = -14.2, brake = 300 * 14.2 > 1800: clamped.
   EXPECT_EQ(cmd_.brake_front_kPa, 1800.0);
   in_.track_flag = TrackFlag::kGreen;
-  o = StepAt(0.02);
+  o = StepAt(4.02);
   EXPECT_EQ(o.state, SupervisorState::kNominal);
   EXPECT_EQ(Last().action, SafetyAction::kResumeNominal);
 }

@@ -1,0 +1,142 @@
+#include "apps/sim_command.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <stdexcept>
+
+#include "control/controller_config.h"
+#include "control/supervisor_config.h"
+#include "sim/closed_loop.h"
+
+namespace chicane::apps {
+
+namespace {
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json MetricsJson(const sim::TrackingMetrics& m) {
+  return {{"xte_rms_m", Num(m.xte_rms_m)},
+          {"xte_max_abs_m", Num(m.xte_max_abs_m)},
+          {"xte_min_m", Num(m.xte_min_m)},
+          {"xte_max_m", Num(m.xte_max_m)},
+          {"heading_err_rms_rad", Num(m.heading_err_rms_rad)},
+          {"heading_err_max_abs_rad", Num(m.heading_err_max_abs_rad)},
+          {"heading_err_min_rad", Num(m.heading_err_min_rad)},
+          {"heading_err_max_rad", Num(m.heading_err_max_rad)},
+          {"speed_err_rms_mps", Num(m.speed_err_rms_mps)},
+          {"speed_err_mean_mps", Num(m.speed_err_mean_mps)},
+          {"speed_mean_mps", Num(m.speed_mean_mps)},
+          {"ay_max_mps2", Num(m.ay_max_mps2)},
+          {"samples", m.samples}};
+}
+
+}  // namespace
+
+int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
+  if (o.out_dir.empty()) throw std::runtime_error("sim: --out DIR is required");
+  sim::ClosedLoopFiles files{o.track_file, o.raceline_file, o.vehicle_file, o.plant_vehicle_file, o.sim_file};
+  sim::ClosedLoopSetup setup = sim::LoadClosedLoopSetup(files);
+  if (o.seed >= 0) setup.sim.plant.seed = static_cast<std::uint64_t>(o.seed);
+  if (!std::isnan(o.steering_dead_time_s)) setup.sim.plant.steering_dead_time_s = o.steering_dead_time_s;
+  if (!std::isnan(o.brake_dead_time_s)) setup.sim.plant.brake_dead_time_s = o.brake_dead_time_s;
+  if (!o.noise) {
+    sim::PlantOptions& p = setup.sim.plant;
+    p.gnss.position_sigma_m = p.gnss.yaw_sigma_rad = 0.0;
+    p.imu.yaw_rate_sigma_radps = p.imu.specific_force_sigma_mps2 = 0.0;
+    p.wheel_speed.sigma_mps = p.steering_sensor.sigma_rad = p.engine_sensor.speed_sigma_rpm = 0.0;
+  }
+  std::string why;
+  if (!setup.sim.IsValid(&why)) throw std::runtime_error("sim: " + why);
+
+  sim::ClosedLoopOptions opt;
+  opt.laps = o.laps;
+  opt.v_max_mps = o.v_max_mps;
+  opt.log_rate_hz = o.log_rate_hz;
+  opt.max_time_s = o.max_time_s;
+  opt.start_speed_mps = o.start_speed_mps;
+  opt.supervisor = control::LoadSupervisorOptions(o.supervisor_file.empty() ? control::DefaultSupervisorFile() : o.supervisor_file);
+  if (!o.localization_loss.empty() && !control::ParseLocalizationLossPolicy(o.localization_loss, &opt.supervisor.localization_loss))
+    throw std::runtime_error("sim: --localization-loss '" + o.localization_loss + "': expected controlled_stop or brake_hold_steering");
+  for (const std::string& f : o.faults) {
+    sim::Fault fault;
+    if (!sim::ParseFault(f, &fault, &why)) throw std::runtime_error("sim: --fault: " + why);
+    opt.faults.push_back(fault);
+  }
+  const std::string controller_file = control::ResolveControllerFile(o.controller);
+  std::unique_ptr<control::Controller> controller = control::LoadController(controller_file);
+
+  std::vector<sim::LogRow> log;
+  const sim::ClosedLoopSummary s = sim::RunClosedLoop(setup, controller.get(), opt, &log);
+
+  std::filesystem::create_directories(o.out_dir);
+  const std::string log_path = o.out_dir + "/log.csv";
+  sim::WriteLogCsv(log, log_path);
+
+  nlohmann::json j;
+  j["status"] = s.status;
+  j["message"] = s.message;
+  j["controller"] = s.controller;
+  j["controller_file"] = controller_file;
+  j["track_file"] = setup.track.source;
+  j["raceline_file"] = setup.raceline.source;
+  j["vehicle_file"] = setup.controller_vehicle.source_file;
+  j["plant_vehicle_file"] = setup.plant_vehicle.source_file;
+  j["seed"] = s.seed;
+  j["v_max_mps"] = Num(o.v_max_mps);
+  j["laps_requested"] = s.laps_requested;
+  j["localization_loss_policy"] = control::ToString(opt.supervisor.localization_loss);
+  j["faults"] = s.faults;
+  nlohmann::json laps = nlohmann::json::array();
+  for (const sim::LapResult& l : s.laps) {
+    nlohmann::json lj = MetricsJson(l.metrics);
+    lj["lap"] = l.lap;
+    lj["t_start_s"] = l.t_start_s;
+    lj["time_s"] = l.time_s;
+    laps.push_back(lj);
+  }
+  j["laps"] = laps;
+  const nlohmann::json overall = MetricsJson(s.metrics);
+  for (auto it = overall.begin(); it != overall.end(); ++it) j[it.key()] = it.value();
+  j["left_track"] = s.left_track;
+  j["left_track_t_s"] = Num(s.left_track_t_s);
+  j["min_boundary_margin_m"] = Num(s.min_boundary_margin_m);
+  nlohmann::json ev = nlohmann::json::array();
+  for (const sim::SafetyEventRecord& e : s.safety_events)
+    ev.push_back({{"t_s", e.t_s}, {"kind", e.kind}, {"action", e.action}, {"from", e.from}, {"to", e.to}});
+  j["safety_events"] = ev;
+  j["final_state"] = s.final_state;
+  j["final_speed_mps"] = Num(s.final_speed_mps);
+  j["stop_distance_m"] = Num(s.stop_distance_m);
+  j["controller_time_ms"] = {{"p50", s.controller_time_p50_ms}, {"p99", s.controller_time_p99_ms},
+                             {"max", s.controller_time_max_ms}, {"steps", s.controller_steps}};
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_time_s"] = s.wall_time_s;
+  j["real_time_factor"] = s.real_time_factor;
+  j["log_file"] = log_path;
+  j["log_rate_hz"] = o.log_rate_hz;
+  const std::string summary_path = o.out_dir + "/summary.json";
+  std::ofstream f(summary_path);
+  if (!f) throw std::runtime_error(summary_path + ": cannot write");
+  f << std::setw(2) << j << "\n";
+
+  out << "chicane sim: " << s.status << ": " << s.message << "\n";
+  out << std::fixed << std::setprecision(3);
+  for (const sim::LapResult& l : s.laps)
+    out << "  lap " << l.lap << ": " << l.time_s << " s, xte rms " << l.metrics.xte_rms_m << " m ["
+        << l.metrics.xte_min_m << ", " << l.metrics.xte_max_m << "], heading rms " << l.metrics.heading_err_rms_rad
+        << " rad, speed error mean " << l.metrics.speed_err_mean_mps << " m/s, mean speed " << l.metrics.speed_mean_mps
+        << " m/s\n";
+  for (const sim::SafetyEventRecord& e : s.safety_events)
+    out << "  event t=" << e.t_s << " s " << e.kind << " -> " << e.action << " (" << e.from << " -> " << e.to << ")\n";
+  out << "  controller time p50 " << s.controller_time_p50_ms << " ms, p99 " << s.controller_time_p99_ms
+      << " ms; real-time factor " << std::setprecision(0) << s.real_time_factor << "x\n";
+  out << "  wrote " << summary_path << " and " << log_path << "\n";
+  return (s.status == "ok" || s.status == "stopped") ? 0 : 2;
+}
+
+}  // namespace chicane::apps

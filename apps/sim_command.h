@@ -1,0 +1,42 @@
+#pragma once
+// `chicane sim`: the closed loop (sim/closed_loop.h) with a controller from config/controllers/,
+// writing DIR/summary.json and DIR/log.csv (columns: docs/log_schema.md). CLI parsing lives in
+// main.cpp; this is the work.
+
+#include <cstdint>
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace chicane::apps {
+
+struct SimCommandOptions {
+  std::string track_file;          ///< "" = data/tracks/IMS.csv
+  std::string raceline_file;       ///< "" = data/racelines/ims_raceline.csv (made by `chicane raceline`)
+  std::string controller = "pp";   ///< a file, or a name in config/controllers/
+  std::string vehicle_file;        ///< what the stack believes; "" = config/av24.yaml
+  std::string plant_vehicle_file;  ///< the simulated car; "" = the same as vehicle_file
+  std::string sim_file;            ///< "" = config/sim.yaml
+  std::string supervisor_file;     ///< "" = config/supervisor.yaml
+  std::string out_dir;             ///< required
+  int laps = 3;
+  double v_max_mps = std::numeric_limits<double>::infinity();
+  std::int64_t seed = -1;          ///< < 0 = as in the sim file
+  std::vector<std::string> faults; ///< KIND@T[+DURATION]
+  double log_rate_hz = 100.0;
+  std::string localization_loss;   ///< "" = supervisor file; controlled_stop | brake_hold_steering
+  double max_time_s = std::numeric_limits<double>::quiet_NaN();
+  double start_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  double steering_dead_time_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN = sim file
+  double brake_dead_time_s = std::numeric_limits<double>::quiet_NaN();     ///< NaN = sim file
+  bool noise = true;               ///< false: all sensor noise off
+};
+
+/// Runs the simulation, writes the files and prints a short report to `out`. Returns 0 when the
+/// run completed its laps or was stopped safely as the faults demand, 2 when the car left the
+/// track, timed out or the plant failed (the summary says why). Throws std::runtime_error for bad
+/// options or files.
+int RunSimCommand(const SimCommandOptions& options, std::ostream& out);
+
+}  // namespace chicane::apps

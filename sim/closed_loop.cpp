@@ -1,0 +1,718 @@
+#include "sim/closed_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "models/powertrain.h"
+#include "models/single_track.h"
+#include "planning/geometry.h"
+#include "sim/plant.h"
+#include "sim/scheduler.h"
+
+namespace chicane::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct FaultName {
+  FaultKind kind;
+  const char* name;
+};
+constexpr FaultName kFaultNames[] = {
+    {FaultKind::kLocalizationLoss, "localization-loss"}, {FaultKind::kPathStall, "path-stall"},
+    {FaultKind::kJoystickOverride, "joystick-override"}, {FaultKind::kJoystickLoss, "joystick-loss"},
+    {FaultKind::kYellowFlag, "yellow-flag"},             {FaultKind::kRedFlag, "red-flag"},
+    {FaultKind::kGreenFlag, "green-flag"},               {FaultKind::kPurpleFlag, "purple-flag"},
+    {FaultKind::kBlackFlag, "black-flag"},               {FaultKind::kCheckeredFlag, "checkered-flag"},
+};
+
+/// Windowed projection of a point on a closed polyline: the nearest segment near the previous
+/// match (a global search on the first call and after a jump).
+class PolylineTracker {
+ public:
+  explicit PolylineTracker(const planning::Polyline& p) : p_(p) {}
+  struct Hit {
+    int seg = 0;
+    double t = 0.0;        ///< position along the segment [0, 1]
+    double lateral = 0.0;  ///< signed distance, positive to the left of the direction of travel
+  };
+  Hit Project(double x, double y) {
+    const int n = static_cast<int>(p_.size());
+    Hit best;
+    double best_d2 = kInf;
+    auto test = [&](int i) {
+      const planning::Vec2& a = p_[static_cast<std::size_t>(i)];
+      const planning::Vec2& b = p_[static_cast<std::size_t>((i + 1) % n)];
+      const double dx = b.x() - a.x(), dy = b.y() - a.y();
+      const double len2 = dx * dx + dy * dy;
+      if (len2 <= 0.0) return;
+      const double qx = x - a.x(), qy = y - a.y();
+      const double t = std::clamp((qx * dx + qy * dy) / len2, 0.0, 1.0);
+      const double ex = qx - t * dx, ey = qy - t * dy;
+      const double d2 = ex * ex + ey * ey;
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best.seg = i;
+        best.t = t;
+        best.lateral = (dx * qy - dy * qx) / std::sqrt(len2);
+      }
+    };
+    if (index_ >= 0) {
+      for (int k = -20; k <= 80; ++k) test(((index_ + k) % n + n) % n);
+    }
+    if (index_ < 0 || best_d2 > 50.0 * 50.0) {
+      best_d2 = kInf;
+      for (int i = 0; i < n; ++i) test(i);
+    }
+    index_ = best.seg;
+    return best;
+  }
+
+ private:
+  const planning::Polyline& p_;
+  int index_ = -1;
+};
+
+/// Times each Step of the wrapped controller (steady_clock) into a preallocated buffer.
+class TimedController final : public control::Controller {
+ public:
+  TimedController(control::Controller* inner, std::size_t capacity) : inner_(inner) { times_ms_.reserve(capacity); }
+  control::Status Step(const estimation::StateEstimate& s, const planning::LocalPath& p, double t,
+                       control::Command* cmd) noexcept override {
+    const auto t0 = std::chrono::steady_clock::now();
+    const control::Status st = inner_->Step(s, p, t, cmd);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (times_ms_.size() < times_ms_.capacity())
+      times_ms_.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    return st;
+  }
+  void Reset() noexcept override { inner_->Reset(); }
+  const char* name() const noexcept override { return inner_->name(); }
+  std::vector<double>& times_ms() { return times_ms_; }
+
+ private:
+  control::Controller* inner_;
+  std::vector<double> times_ms_;
+};
+
+/// Accumulates tracking metrics over samples.
+struct MetricsAccumulator {
+  double xte2 = 0, xte_max = 0, xte_lo = kInf, xte_hi = -kInf;
+  double he2 = 0, he_max = 0, he_lo = kInf, he_hi = -kInf;
+  double ve2 = 0, ve_sum = 0, v_sum = 0, ay_max = 0;
+  std::int64_t n = 0;
+  void Add(double xte, double he, double ve, double v, double ay) {
+    xte2 += xte * xte;
+    xte_max = std::max(xte_max, std::abs(xte));
+    xte_lo = std::min(xte_lo, xte);
+    xte_hi = std::max(xte_hi, xte);
+    he2 += he * he;
+    he_max = std::max(he_max, std::abs(he));
+    he_lo = std::min(he_lo, he);
+    he_hi = std::max(he_hi, he);
+    ve2 += ve * ve;
+    ve_sum += ve;
+    v_sum += v;
+    ay_max = std::max(ay_max, std::abs(ay));
+    ++n;
+  }
+  TrackingMetrics Result() const {
+    TrackingMetrics m;
+    m.samples = n;
+    if (n == 0) return m;
+    const double k = 1.0 / static_cast<double>(n);
+    m.xte_rms_m = std::sqrt(xte2 * k);
+    m.xte_max_abs_m = xte_max;
+    m.xte_min_m = xte_lo;
+    m.xte_max_m = xte_hi;
+    m.heading_err_rms_rad = std::sqrt(he2 * k);
+    m.heading_err_max_abs_rad = he_max;
+    m.heading_err_min_rad = he_lo;
+    m.heading_err_max_rad = he_hi;
+    m.speed_err_rms_mps = std::sqrt(ve2 * k);
+    m.speed_err_mean_mps = ve_sum * k;
+    m.speed_mean_mps = v_sum * k;
+    m.ay_max_mps2 = ay_max;
+    return m;
+  }
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+bool Active(const Fault& f, double t) { return t + 1e-9 >= f.t_s && t < f.t_s + f.duration_s - 1e-9; }
+
+/// The command reaches the car. Today: straight into the plant in physical units. This is the seam
+/// where the CAN path (Raptor interface -> frames -> Raptor emulator -> plant) goes.
+PlantStatus ApplyCommand(const control::Command& c, Plant* plant) noexcept {
+  ActuatorCommand a;
+  a.steer_cmd_rad = c.steer_rad;
+  a.throttle_cmd_pct = c.throttle_pct;
+  a.brake_front_cmd_kPa = c.brake_front_kPa;
+  a.brake_rear_cmd_kPa = c.brake_rear_kPa;
+  a.gear_request = c.gear;
+  return plant->SetCommand(a);
+}
+
+}  // namespace
+
+const char* ToString(FaultKind k) {
+  for (const auto& f : kFaultNames)
+    if (f.kind == k) return f.name;
+  return "unknown";
+}
+
+std::string ToString(const Fault& f) {
+  std::ostringstream s;
+  s << ToString(f.kind) << "@" << f.t_s;
+  if (std::isfinite(f.duration_s)) s << "+" << f.duration_s;
+  return s.str();
+}
+
+bool ParseFault(const std::string& text, Fault* out, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = "fault '" + text + "': " + why;
+    return false;
+  };
+  const auto at = text.find('@');
+  if (at == std::string::npos) return fail("expected KIND@T or KIND@T+DURATION (seconds)");
+  const std::string name = text.substr(0, at);
+  std::string rest = text.substr(at + 1);
+  Fault f;
+  bool known = false;
+  for (const auto& n : kFaultNames) {
+    if (name == n.name) {
+      f.kind = n.kind;
+      known = true;
+    }
+  }
+  if (!known) {
+    std::string list;
+    for (const auto& n : kFaultNames) list += std::string(list.empty() ? "" : ", ") + n.name;
+    return fail("unknown kind '" + name + "' (known: " + list + ")");
+  }
+  const auto plus = rest.find('+');
+  try {
+    std::size_t used = 0;
+    const std::string ts = rest.substr(0, plus);
+    f.t_s = std::stod(ts, &used);
+    if (used != ts.size()) return fail("bad time '" + ts + "'");
+    if (plus != std::string::npos) {
+      const std::string ds = rest.substr(plus + 1);
+      f.duration_s = std::stod(ds, &used);
+      if (used != ds.size()) return fail("bad duration '" + ds + "'");
+    }
+  } catch (const std::exception&) {
+    return fail("time and duration must be numbers of seconds");
+  }
+  if (!std::isfinite(f.t_s) || f.t_s < 0.0) return fail("time must be finite and >= 0");
+  if (!(f.duration_s > 0.0)) return fail("duration must be > 0");
+  *out = f;
+  return true;
+}
+
+bool ClosedLoopOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  auto rate_ok = [](double r, double lo) { return std::isfinite(r) && r >= lo && r <= 1000.0; };
+  if (laps < 1 || laps > 1000) return fail("laps: outside [1, 1000]");
+  if (!(v_max_mps > 0.0)) return fail("v_max_mps: must be > 0 (infinity = no cap)");
+  if (!std::isnan(max_time_s) && !(max_time_s > 0.0 && std::isfinite(max_time_s))) return fail("max_time_s: must be > 0");
+  if (!std::isnan(start_speed_mps) && !(start_speed_mps >= 0.0 && start_speed_mps <= 150.0))
+    return fail("start_speed_mps: outside [0, 150]");
+  if (!(start_gear_rpm > 0.0)) return fail("start_gear_rpm: must be > 0");
+  if (!rate_ok(planner_rate_hz, 1.0)) return fail("planner_rate_hz: outside [1, 1000]");
+  if (!rate_ok(base_station_rate_hz, 0.1)) return fail("base_station_rate_hz: outside [0.1, 1000]");
+  if (!rate_ok(log_rate_hz, 1.0)) return fail("log_rate_hz: outside [1, 1000]");
+  if (!(stopped_linger_s >= 0.0) || !(left_track_linger_s >= 0.0)) return fail("linger times must be >= 0");
+  if (!std::isfinite(override_steer_rad) || !(override_brake_kPa >= 0.0)) return fail("override_*: bad value");
+  std::string why;
+  if (!supervisor.IsValid(&why)) return fail("supervisor." + why);
+  if (!dead_reckoning.IsValid(&why)) return fail("dead_reckoning." + why);
+  return true;
+}
+
+const std::vector<std::string>& LogColumns() {
+  static const std::vector<std::string> k = {
+      "time_s", "x_m", "y_m", "psi_rad", "vx_mps", "vy_mps", "yaw_rate_radps", "ax_mps2", "ay_mps2",
+      "steer_cmd_rad", "steer_rad", "throttle_cmd_pct", "throttle_pct", "brake_cmd_kPa", "brake_front_kPa",
+      "brake_rear_kPa", "gear_cmd", "gear", "engine_speed_rpm", "wheel_speed_fl_mps", "wheel_speed_fr_mps",
+      "wheel_speed_rl_mps", "wheel_speed_rr_mps", "est_x_m", "est_y_m", "est_psi_rad", "est_vx_mps",
+      "dead_reckoned", "s_m", "lap", "v_ref_mps", "cross_track_error_m", "heading_error_rad", "speed_error_mps",
+      "bank_rad", "slip_angle_front_rad", "slip_angle_rear_rad", "supervisor_state", "joystick_override",
+      "localization_ok", "path_ok", "using_stop_path", "left_track"};
+  return k;
+}
+
+void WriteLogCsv(const std::vector<LogRow>& rows, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  const auto& cols = LogColumns();
+  for (std::size_t i = 0; i < cols.size(); ++i) f << (i ? "," : "") << cols[i];
+  f << "\n" << std::setprecision(9);
+  for (const LogRow& r : rows) {
+    f << r.t_s << ',' << r.x_m << ',' << r.y_m << ',' << r.psi_rad << ',' << r.vx_mps << ',' << r.vy_mps << ','
+      << r.yaw_rate_radps << ',' << r.ax_mps2 << ',' << r.ay_mps2 << ',' << r.steer_cmd_rad << ',' << r.steer_rad
+      << ',' << r.throttle_cmd_pct << ',' << r.throttle_pct << ',' << r.brake_cmd_kPa << ',' << r.brake_front_kPa
+      << ',' << r.brake_rear_kPa << ',' << r.gear_cmd << ',' << r.gear << ',' << r.engine_speed_rpm << ','
+      << r.wheel_speed_fl_mps << ',' << r.wheel_speed_fr_mps << ',' << r.wheel_speed_rl_mps << ','
+      << r.wheel_speed_rr_mps << ',' << r.est_x_m << ',' << r.est_y_m << ',' << r.est_psi_rad << ','
+      << r.est_vx_mps << ',' << r.dead_reckoned << ',' << r.s_m << ',' << r.lap << ',' << r.v_ref_mps << ','
+      << r.cross_track_error_m << ',' << r.heading_error_rad << ',' << r.speed_error_mps << ',' << r.bank_rad
+      << ',' << r.slip_angle_front_rad << ',' << r.slip_angle_rear_rad << ',' << r.supervisor_state << ','
+      << r.joystick_override << ',' << r.localization_ok << ',' << r.path_ok << ',' << r.using_stop_path << ','
+      << r.left_track << '\n';
+  }
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+ClosedLoopSetup LoadClosedLoopSetup(const ClosedLoopFiles& files) {
+  ClosedLoopSetup s;
+  s.track = planning::LoadTrack(files.track.empty() ? planning::DefaultTrackFile() : files.track);
+  s.raceline = planning::LoadRacelineCsv(files.raceline.empty() ? planning::DefaultRacelineFile() : files.raceline);
+  const std::string cv = files.controller_vehicle.empty() ? models::DefaultVehicleFile() : files.controller_vehicle;
+  s.controller_vehicle = models::LoadVehicleParams(cv);
+  s.plant_vehicle = models::LoadVehicleParams(files.plant_vehicle.empty() ? cv : files.plant_vehicle);
+  s.sim = LoadSimConfig(files.sim.empty() ? DefaultSimConfigFile() : files.sim);
+  return s;
+}
+
+ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controller* controller_in,
+                                const ClosedLoopOptions& o, std::vector<LogRow>* log) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::runtime_error("sim::ClosedLoopOptions: " + why);
+  if (!setup.sim.IsValid(&why)) throw std::runtime_error("sim config: " + why);
+  if (!setup.plant_vehicle.IsValid(&why)) throw std::runtime_error("plant vehicle: " + why);
+  if (!setup.controller_vehicle.IsValid(&why)) throw std::runtime_error("controller vehicle: " + why);
+  const planning::Raceline& rl = setup.raceline;
+  if (rl.points.size() < 5 || !rl.closed) throw std::runtime_error("raceline " + rl.source + ": needs a closed line of 5+ points");
+  if (setup.track.left_bound.size() < 3 || setup.track.right_bound.size() < 3)
+    throw std::runtime_error("track " + setup.track.source + ": no boundaries");
+  const models::VehicleParams& pv = setup.plant_vehicle;
+
+  // --- Setup (allocates) -----------------------------------------------------------------------
+  planning::OnlinePlanner planner({rl}, setup.controller_vehicle, o.planner);
+  control::Supervisor supervisor(o.supervisor);
+  std::vector<planning::PathPoint> global;
+  global.reserve(rl.points.size());
+  planning::Polyline line;
+  line.reserve(rl.points.size());
+  double v_sum = 0.0;
+  for (const planning::RacelinePoint& p : rl.points) {
+    planning::PathPoint q;
+    q.x_world_m = p.x_m;
+    q.y_world_m = p.y_m;
+    q.psi_world_rad = p.psi_rad;
+    q.kappa_radpm = p.kappa_radpm;
+    q.s_m = p.s_m;
+    q.bank_rad = p.bank_rad;
+    q.v_ref_mps = std::min(p.v_ref_mps, o.v_max_mps);
+    v_sum += 1.0 / std::max(q.v_ref_mps, 1.0);
+    global.push_back(q);
+    line.emplace_back(p.x_m, p.y_m);
+  }
+  supervisor.SetGlobalPath(global, true);
+  const double length = rl.length_m > 0.0 ? rl.length_m : planning::PolylineLength(line, true);
+  const double lap_time_estimate = v_sum * length / static_cast<double>(rl.points.size());
+  const double max_time = std::isnan(o.max_time_s) ? 2.0 * o.laps * lap_time_estimate + 60.0 : o.max_time_s;
+
+  estimation::DeadReckoner dr(o.dead_reckoning);
+  const double control_dt = setup.sim.controller_period_s();
+  SimConfig simcfg = setup.sim;
+  simcfg.plant.min_command_period_s = std::min(simcfg.plant.min_command_period_s, control_dt);
+  Plant plant(pv, simcfg.plant);
+  const auto steps = static_cast<std::size_t>(max_time / control_dt) + 16;
+  TimedController controller(controller_in, steps);
+  controller.Reset();
+
+  PolylineTracker race_tracker(line), left_tracker(setup.track.left_bound), right_tracker(setup.track.right_bound);
+
+  // Initial state: on the raceline's first point, along it, at the start speed, kinematic steering.
+  const planning::RacelinePoint& p0 = rl.points.front();
+  const double v0 = std::isnan(o.start_speed_mps) ? std::min(o.v_max_mps, p0.v_ref_mps) : o.start_speed_mps;
+  models::StateVector<double> x0 = models::StateVector<double>::Zero();
+  x0[models::kX] = p0.x_m;
+  x0[models::kY] = p0.y_m;
+  x0[models::kPsi] = p0.psi_rad;
+  x0[models::kVx] = v0;
+  x0[models::kYawRate] = v0 * p0.kappa_radpm;
+  x0[models::kSteer] = std::atan(pv.wheelbase_m() * p0.kappa_radpm);
+  int gear0 = pv.num_gears();
+  for (int g = 1; g <= pv.num_gears(); ++g) {
+    if (models::EngineSpeedRpm(pv, v0, g) <= o.start_gear_rpm) {
+      gear0 = g;
+      break;
+    }
+  }
+  {  // throttle state that holds the start speed (resistances from the model's outputs)
+    models::Input<double> u;
+    u.gear = gear0;
+    models::StateVector<double> xdot;
+    models::ModelOutputs<double> y;
+    models::ComputeStateDerivative(pv, x0, u, models::Road<double>{p0.bank_rad, 1.0}, &xdot, &y);
+    const double f0 = models::ComputePowertrain(pv, v0, 0.0, gear0, false).wheel_force_N;
+    const double f100 = models::ComputePowertrain(pv, v0, 100.0, gear0, false).wheel_force_N;
+    if (f100 > f0)
+      x0[models::kThrottle] = std::clamp(100.0 * (y.drag_force_N + y.rolling_resistance_N - f0) / (f100 - f0), 0.0, 100.0);
+  }
+  plant.Reset(x0, gear0, 0.0);
+  plant.SetRoad(models::Road<double>{p0.bank_rad, 1.0});
+
+  ClosedLoopSummary sum;
+  sum.controller = controller.name();
+  sum.laps_requested = o.laps;
+  sum.seed = simcfg.plant.seed;
+  for (const Fault& f : o.faults) sum.faults.push_back(ToString(f));
+  if (log != nullptr) {
+    log->clear();
+    if (o.record_log) log->reserve(static_cast<std::size_t>(max_time * o.log_rate_hz) + 16);
+  }
+  sum.laps.reserve(static_cast<std::size_t>(o.laps) + 1);
+
+  // --- Run-time state ----------------------------------------------------------------------------
+  PlantStepResult last;
+  PlantStatus plant_status;
+  SensorSamples held;
+  bool have_imu = false, have_wheels = false;
+  double last_fix_t = 0.0;
+  bool have_fix = false;
+  double base_station_t = 0.0;
+  planning::LocalPath live_path;
+  double path_t = 0.0;
+  control::Command cmd;
+  cmd.gear = gear0;
+  cmd.throttle_pct = x0[models::kThrottle];
+  control::SupervisorOutput sup_out;
+  control::TrackFlag flag = control::TrackFlag::kGreen;
+  control::VehicleFlag vflag = control::VehicleFlag::kNone;
+  estimation::StateEstimate est;
+  MetricsAccumulator overall, lap_acc;
+  double lap_start_t = 0.0, s_prev = -1.0;
+  int lap = 1;
+  bool done = false;
+  double stopped_since = -1.0;
+  double first_stop_s = std::numeric_limits<double>::quiet_NaN();
+  double stop_x = 0.0, stop_y = 0.0, path_len_since_stop = 0.0, prev_x = x0[models::kX], prev_y = x0[models::kY];
+  double min_margin = kInf;
+  std::string end_status, end_message;
+
+  auto fault_active = [&](FaultKind k, double t) {
+    for (const Fault& f : o.faults)
+      if (f.kind == k && Active(f, t)) return true;
+    return false;
+  };
+  // Flags: the latest flag fault that has started sets the flag.
+  auto flags_at = [&](double t) {
+    control::TrackFlag tf = control::TrackFlag::kGreen;
+    control::VehicleFlag vf = control::VehicleFlag::kNone;
+    double t_track = -1.0, t_vehicle = -1.0;
+    for (const Fault& f : o.faults) {
+      if (!Active(f, t)) continue;
+      switch (f.kind) {
+        case FaultKind::kYellowFlag: if (f.t_s > t_track) t_track = f.t_s, tf = control::TrackFlag::kYellow; break;
+        case FaultKind::kRedFlag: if (f.t_s > t_track) t_track = f.t_s, tf = control::TrackFlag::kRed; break;
+        case FaultKind::kGreenFlag: if (f.t_s > t_track) t_track = f.t_s, tf = control::TrackFlag::kGreen; break;
+        case FaultKind::kPurpleFlag: if (f.t_s > t_vehicle) t_vehicle = f.t_s, vf = control::VehicleFlag::kPurple; break;
+        case FaultKind::kBlackFlag: if (f.t_s > t_vehicle) t_vehicle = f.t_s, vf = control::VehicleFlag::kBlack; break;
+        case FaultKind::kCheckeredFlag: if (f.t_s > t_vehicle) t_vehicle = f.t_s, vf = control::VehicleFlag::kCheckered; break;
+        default: break;
+      }
+    }
+    flag = tf;
+    vflag = vf;
+  };
+  auto estimate_at = [&](double t) {
+    estimation::OdometrySample odo;
+    odo.t_s = t;
+    odo.yaw_rate_radps = held.imu.yaw_rate_radps;
+    odo.ax_mps2 = held.imu.specific_force_x_mps2;
+    odo.ay_mps2 = held.imu.specific_force_y_mps2;
+    odo.wheel_speed_fl_mps = held.wheel_speed.fl_mps;
+    odo.wheel_speed_fr_mps = held.wheel_speed.fr_mps;
+    odo.wheel_speed_rl_mps = held.wheel_speed.rl_mps;
+    odo.wheel_speed_rr_mps = held.wheel_speed.rr_mps;
+    odo.steer_rad = held.steering.angle_rad;
+    odo.engine_speed_rpm = held.engine.speed_rpm;
+    odo.gear = held.engine.gear;
+    if (dr.Propagate(odo, &est)) {
+      est.dead_reckoned = !(t - last_fix_t <= o.supervisor.localization_timeout_s);
+    }
+  };
+
+  Scheduler sched;
+  sched.SetAdvance([&](double t) {
+    plant_status = plant.AdvanceTo(t, &last);
+    if (!plant_status.ok() && plant_status.code != PlantCode::kCommandBufferFull) return false;
+    const SensorSamples& s = last.sensors;
+    if (s.has_imu) held.imu = s.imu, have_imu = true;
+    if (s.has_wheel_speed) held.wheel_speed = s.wheel_speed, have_wheels = true;
+    if (s.has_steering) held.steering = s.steering;
+    if (s.has_engine) held.engine = s.engine;
+    if (s.has_gnss && !fault_active(FaultKind::kLocalizationLoss, t)) {
+      held.gnss = s.gnss;
+      estimation::StateEstimate fix;
+      fix.t_s = s.gnss.t_s;
+      fix.x_m = s.gnss.x_m;
+      fix.y_m = s.gnss.y_m;
+      fix.psi_rad = s.gnss.yaw_rad;
+      fix.vx_mps = have_wheels ? 0.5 * (held.wheel_speed.rl_mps + held.wheel_speed.rr_mps) : v0;
+      fix.yaw_rate_radps = have_imu ? held.imu.yaw_rate_radps : x0[models::kYawRate];
+      fix.valid = true;
+      dr.SetAnchor(fix);
+      last_fix_t = s.gnss.t_s;
+      have_fix = true;
+    }
+    return true;
+  });
+  const PlantOptions& po = simcfg.plant;
+  const double rates[] = {po.gnss.rate_hz, po.imu.rate_hz, po.wheel_speed.rate_hz, po.steering_sensor.rate_hz,
+                          po.engine_sensor.rate_hz};
+  const char* names[] = {"gnss", "imu", "wheel_speed", "steering_sensor", "engine_sensor"};
+  for (int i = 0; i < 5; ++i)
+    if (rates[i] > 0.0) sched.Add(names[i], 1.0 / rates[i], [](double) { return true; });
+
+  sched.Add("base_station", 1.0 / o.base_station_rate_hz, [&](double t) {
+    if (!fault_active(FaultKind::kJoystickLoss, t)) base_station_t = t;
+    return true;
+  });
+
+  sched.Add("planner", 1.0 / o.planner_rate_hz, [&](double t) {
+    if (!have_fix) return true;
+    if (fault_active(FaultKind::kPathStall, t)) return true;
+    estimate_at(t);
+    flags_at(t);
+    planning::PlannerInput in;
+    in.now_s = t;
+    in.pose.t_s = last_fix_t;
+    in.pose.x_m = est.x_m;
+    in.pose.y_m = est.y_m;
+    in.pose.psi_rad = est.psi_rad;
+    in.pose.v_mps = est.vx_mps;
+    in.pose.valid = est.valid;
+    in.race_control.t_s = base_station_t;
+    in.race_control.v_max_mps = o.v_max_mps;
+    in.race_control.flag = flag == control::TrackFlag::kYellow ? planning::TrackFlag::kYellow
+                           : flag == control::TrackFlag::kRed  ? planning::TrackFlag::kRed
+                                                               : planning::TrackFlag::kGreen;
+    in.race_control.stop_request = vflag != control::VehicleFlag::kNone;
+    planner.Step(in, &live_path);
+    path_t = t;
+    return true;
+  });
+
+  sched.Add("control", control_dt, [&](double t) {
+    if (!have_fix) return true;
+    estimate_at(t);
+    flags_at(t);
+    control::SupervisorInput in;
+    in.t_s = t;
+    in.localization_t_s = last_fix_t;
+    in.path_t_s = path_t;
+    in.joystick_t_s = base_station_t;
+    in.track_flag = flag;
+    in.vehicle_flag = vflag;
+    if (fault_active(FaultKind::kJoystickOverride, t)) {
+      in.joystick.override_active = true;
+      in.joystick.steer_rad = o.override_steer_rad;
+      in.joystick.brake_kPa = o.override_brake_kPa;
+    }
+    sup_out = supervisor.Step(in, est, live_path, &controller, &cmd);
+    const PlantStatus ps = ApplyCommand(cmd, &plant);
+    if (!ps.ok() && ps.code != PlantCode::kCommandBufferFull) {
+      plant_status = ps;
+      return false;
+    }
+    return true;
+  });
+
+  sched.Add("log", 1.0 / o.log_rate_hz, [&](double t) {
+    const models::StateVector<double>& x = last.state;
+    const models::ModelOutputs<double>& y = last.outputs;
+    const double px = x[models::kX], py = x[models::kY], psi = x[models::kPsi], vx = x[models::kVx];
+    // Against the raceline.
+    const PolylineTracker::Hit h = race_tracker.Project(px, py);
+    const int n = static_cast<int>(rl.points.size());
+    const planning::RacelinePoint& a = rl.points[static_cast<std::size_t>(h.seg)];
+    const planning::RacelinePoint& b = rl.points[static_cast<std::size_t>((h.seg + 1) % n)];
+    const double seg_len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+    const double s = a.s_m + h.t * seg_len;
+    const double psi_line = a.psi_rad + h.t * planning::WrapAngle(b.psi_rad - a.psi_rad);
+    const double heading_err = planning::WrapAngle(psi - psi_line);
+    const double bank = a.bank_rad + h.t * (b.bank_rad - a.bank_rad);
+    plant.SetRoad(models::Road<double>{bank, 1.0});
+    const double v_ref = sup_out.controller_ran ? sup_out.v_ref_mps : 0.0;
+    const double speed_err = v_ref - vx;
+
+    // Track limits: each side of the car against its boundary.
+    const double half_w = 0.5 * pv.width_m;
+    const double to_left = -left_tracker.Project(px, py).lateral - half_w;   // > 0: inside
+    const double to_right = right_tracker.Project(px, py).lateral - half_w;  // > 0: inside
+    const double margin = std::min(to_left, to_right);
+    min_margin = std::min(min_margin, margin);
+    if (margin < 0.0 && !sum.left_track) {
+      sum.left_track = true;
+      sum.left_track_t_s = t;
+    }
+
+    // Laps: s wraps from the end of the line to its start.
+    if (s_prev >= 0.0 && s < s_prev - 0.5 * length) {
+      LapResult lr;
+      lr.lap = lap;
+      lr.t_start_s = lap_start_t;
+      lr.time_s = t - lap_start_t;
+      lr.metrics = lap_acc.Result();
+      sum.laps.push_back(lr);
+      lap_acc = MetricsAccumulator{};
+      lap_start_t = t;
+      ++lap;
+      if (lap > o.laps) {
+        done = true;
+        end_status = "ok";
+      }
+    }
+    s_prev = s;
+
+    const control::SupervisorState st = supervisor.state();
+    const bool nominal = st == control::SupervisorState::kNominal || st == control::SupervisorState::kCaution;
+    if (nominal && sup_out.controller_ran && t > 0.0) {
+      overall.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
+      lap_acc.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
+    }
+    // Stops: distance from the first stop event to rest.
+    if (!nominal && std::isnan(first_stop_s)) {
+      first_stop_s = t;
+      stop_x = px;
+      stop_y = py;
+      path_len_since_stop = 0.0;
+    }
+    if (!std::isnan(first_stop_s)) path_len_since_stop += std::hypot(px - prev_x, py - prev_y);
+    prev_x = px;
+    prev_y = py;
+    const bool at_rest = std::abs(vx) < 0.1;
+    if (!nominal && at_rest) {
+      if (stopped_since < 0.0) {
+        stopped_since = t;
+        sum.stop_distance_m = path_len_since_stop;
+      }
+      if (t - stopped_since >= o.stopped_linger_s && !done) {
+        done = true;
+        end_status = "stopped";
+      }
+    } else {
+      stopped_since = -1.0;
+    }
+    if (sum.left_track && t - sum.left_track_t_s >= o.left_track_linger_s && !done) {
+      done = true;
+      end_status = "left_track";
+    }
+
+    if (log != nullptr && o.record_log && log->size() < log->capacity()) {
+      LogRow r{};
+      r.t_s = t;
+      r.x_m = px;
+      r.y_m = py;
+      r.psi_rad = psi;
+      r.vx_mps = vx;
+      r.vy_mps = x[models::kVy];
+      r.yaw_rate_radps = x[models::kYawRate];
+      r.ax_mps2 = y.specific_force_x_mps2;
+      r.ay_mps2 = y.specific_force_y_mps2;
+      r.steer_cmd_rad = cmd.steer_rad;
+      r.steer_rad = x[models::kSteer];
+      r.throttle_cmd_pct = cmd.throttle_pct;
+      r.throttle_pct = x[models::kThrottle];
+      r.brake_cmd_kPa = cmd.brake_front_kPa;
+      r.brake_front_kPa = x[models::kBrakeFront];
+      r.brake_rear_kPa = x[models::kBrakeRear];
+      r.gear_cmd = cmd.gear;
+      r.gear = plant.gearbox().engaged_gear;
+      r.engine_speed_rpm = y.engine_speed_rpm;
+      r.wheel_speed_fl_mps = held.wheel_speed.fl_mps;
+      r.wheel_speed_fr_mps = held.wheel_speed.fr_mps;
+      r.wheel_speed_rl_mps = held.wheel_speed.rl_mps;
+      r.wheel_speed_rr_mps = held.wheel_speed.rr_mps;
+      r.est_x_m = est.x_m;
+      r.est_y_m = est.y_m;
+      r.est_psi_rad = est.psi_rad;
+      r.est_vx_mps = est.vx_mps;
+      r.dead_reckoned = est.dead_reckoned ? 1 : 0;
+      r.s_m = s;
+      r.lap = std::min(lap, o.laps);
+      r.v_ref_mps = v_ref;
+      r.cross_track_error_m = h.lateral;
+      r.heading_error_rad = heading_err;
+      r.speed_error_mps = speed_err;
+      r.bank_rad = bank;
+      r.slip_angle_front_rad = y.slip_angle_front_rad;
+      r.slip_angle_rear_rad = y.slip_angle_rear_rad;
+      r.supervisor_state = control::CtState(st);
+      r.joystick_override = sup_out.joystick_override ? 1 : 0;
+      r.localization_ok = sup_out.localization_lost ? 0 : 1;
+      r.path_ok = sup_out.path_lost ? 0 : 1;
+      r.using_stop_path = sup_out.using_stop_path ? 1 : 0;
+      r.left_track = sum.left_track ? 1 : 0;
+      log->push_back(r);
+    }
+    return !done;
+  });
+
+  sched.Reset(0.0);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Scheduler::RunSummary run = sched.RunUntil(max_time);
+  const auto wall1 = std::chrono::steady_clock::now();
+
+  sum.sim_time_s = run.t_s;
+  sum.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();
+  sum.real_time_factor = sum.wall_time_s > 0.0 ? sum.sim_time_s / sum.wall_time_s : 0.0;
+  sum.metrics = overall.Result();
+  sum.min_boundary_margin_m = min_margin;
+  sum.final_state = control::ToString(supervisor.state());
+  sum.final_speed_mps = last.state[models::kVx];
+  (void)stop_x;
+  (void)stop_y;
+  for (const control::SafetyEvent& e : supervisor.events()) {
+    sum.safety_events.push_back({e.t_s, control::ToString(e.kind), control::ToString(e.action), control::ToString(e.from),
+                                 control::ToString(e.to)});
+  }
+  std::vector<double>& times = controller.times_ms();
+  sum.controller_steps = static_cast<std::int64_t>(times.size());
+  if (!times.empty()) {
+    sum.controller_time_p50_ms = Percentile(times, 0.5);
+    sum.controller_time_p99_ms = Percentile(times, 0.99);
+    sum.controller_time_max_ms = *std::max_element(times.begin(), times.end());
+  }
+  if (run.reason == Scheduler::StopReason::kAdvanceStopped || (!plant_status.ok() && plant_status.code != PlantCode::kCommandBufferFull)) {
+    sum.status = "failed";
+    sum.message = std::string("plant: ") + ToString(plant_status.code) + ": " + plant_status.message;
+  } else if (done) {
+    sum.status = end_status;
+    if (end_status == "ok") sum.message = std::to_string(o.laps) + " laps completed";
+    else if (end_status == "stopped") sum.message = "stopped by the supervisor (" + sum.final_state + ") inside the track";
+    else sum.message = "left the track at t = " + std::to_string(sum.left_track_t_s) + " s";
+  } else {
+    sum.status = "timeout";
+    sum.message = "simulated time limit reached after " + std::to_string(sum.laps.size()) + " laps";
+  }
+  if (sum.status == "stopped" && sum.left_track) {
+    sum.status = "left_track";
+    sum.message = "stopped, but left the track at t = " + std::to_string(sum.left_track_t_s) + " s";
+  }
+  return sum;
+}
+
+}  // namespace chicane::sim

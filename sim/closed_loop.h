@@ -1,0 +1,192 @@
+#pragma once
+// The closed loop of `chicane sim`: the autonomy stack against the simulated car.
+//
+//   plant sensors --> localization (GNSS fixes + dead reckoning between them) --> planner (50 Hz)
+//     --> supervisor (heartbeats, flags, joystick) --> controller --> command --> plant
+//
+// Everything runs under one sim::Scheduler in integer-nanosecond time: the plant's sensors at their
+// own rates (config/sim.yaml), the planner and the controller at their rates, the base station's
+// joystick/remote heartbeat at 20 Hz, the logger at log_rate_hz. The controller's vehicle file and
+// the plant's may differ (model mismatch). Faults are injected at given times.
+//
+// Localization: the stack has no full estimator yet. A GNSS fix (noisy position and heading)
+// re-anchors estimation::DeadReckoner, which propagates with the gyro and the rear wheel speeds to
+// every control step. The heartbeat the supervisor watches is the time of the last fix. The body
+// lateral velocity is not measured (0 in the estimate).
+//
+// Actuation seam: the command goes straight to sim::Plant::SetCommand (road-wheel angle, %, kPa,
+// gear). The CAN path (actuation::Raptor interface, frames, the Raptor emulator) is to replace
+// ApplyCommand() in closed_loop.cpp when it offers a synchronous API; see docs/notes/issue-4.md.
+//
+// Metrics use the true state against the raceline (projection on its polyline): cross-track error
+// (left positive), heading error, speed error (the speed reference the controller was given minus
+// the true forward speed). Overall metrics cover the samples while the supervisor is nominal or in
+// caution; per-lap metrics cover each completed lap. The car has left the track when any point of
+// its width (vehicle width_m) crosses either boundary of the track.
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/controller.h"
+#include "control/supervisor.h"
+#include "estimation/dead_reckoning.h"
+#include "models/vehicle_params.h"
+#include "planning/online_planner.h"
+#include "planning/raceline.h"
+#include "planning/track.h"
+#include "sim/sim_config.h"
+
+namespace chicane::sim {
+
+enum class FaultKind : std::uint8_t {
+  kLocalizationLoss,  ///< GNSS fixes stop reaching the stack (the localization heartbeat stops)
+  kPathStall,         ///< the planner stops publishing (its last path stays)
+  kJoystickOverride,  ///< the base station takes steering and brake (override_steer/brake below)
+  kJoystickLoss,      ///< the base station's heartbeat stops (joystick and remote control)
+  kYellowFlag,
+  kRedFlag,
+  kGreenFlag,
+  kPurpleFlag,
+  kBlackFlag,
+  kCheckeredFlag,
+};
+/// "localization-loss", "path-stall", "joystick-override", "joystick-loss", "yellow-flag",
+/// "red-flag", "green-flag", "purple-flag", "black-flag", "checkered-flag".
+const char* ToString(FaultKind k);
+
+struct Fault {
+  FaultKind kind = FaultKind::kLocalizationLoss;
+  double t_s = 0.0;  ///< start
+  /// How long it lasts [s]; infinity = to the end of the run. (Flags: until another flag.)
+  double duration_s = std::numeric_limits<double>::infinity();
+};
+/// Parses "KIND@T" or "KIND@T+DURATION" (seconds), e.g. "localization-loss@12.5",
+/// "joystick-override@20+3". Returns false with a message naming the problem.
+bool ParseFault(const std::string& text, Fault* out, std::string* error);
+std::string ToString(const Fault& f);
+
+struct ClosedLoopOptions {
+  int laps = 3;  ///< laps to drive. Domain [1, 1000].
+  /// Cap on the raceline's speed reference, given to the planner as the remote maximum [m/s];
+  /// infinity = the raceline's own profile. Domain (0, inf].
+  double v_max_mps = std::numeric_limits<double>::infinity();
+  /// Simulated time limit [s]; NaN = 2 * laps * length / (mean raceline speed under v_max) + 60.
+  double max_time_s = std::numeric_limits<double>::quiet_NaN();
+  /// Start speed at the raceline's first point [m/s]; NaN = min(v_max, the raceline's v_ref there).
+  /// Domain [0, 150].
+  double start_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  /// The start gear is the lowest whose engine speed at the start speed is at most this [rpm].
+  double start_gear_rpm = 4500.0;
+  double planner_rate_hz = 50.0;        ///< paper. Domain [1, 1000].
+  double base_station_rate_hz = 20.0;   ///< joystick/remote heartbeat (paper: 20 Hz). Domain [0.1, 1000].
+  double log_rate_hz = 100.0;           ///< rows of the log. Domain [1, 1000].
+  bool record_log = true;
+  /// The run ends this long after the car is stopped in controlled shutdown or emergency [s].
+  double stopped_linger_s = 1.0;
+  /// The run ends this long after the car left the track [s] (the plant has no walls).
+  double left_track_linger_s = 1.0;
+  /// Joystick-override fault: the operator's road-wheel steering [rad] and brake [kPa].
+  double override_steer_rad = 0.0;
+  double override_brake_kPa = 1000.0;
+  std::vector<Fault> faults;
+  planning::OnlinePlannerOptions planner;
+  control::SupervisorOptions supervisor;
+  estimation::DeadReckoningOptions dead_reckoning;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// One row of DIR/log.csv (columns in docs/log_schema.md).
+struct LogRow {
+  double t_s;
+  double x_m, y_m, psi_rad, vx_mps, vy_mps, yaw_rate_radps;   ///< true state
+  double ax_mps2, ay_mps2;                                    ///< true specific force at the CoG
+  double steer_cmd_rad, steer_rad;                            ///< command, actual road-wheel angle
+  double throttle_cmd_pct, throttle_pct;
+  double brake_cmd_kPa, brake_front_kPa, brake_rear_kPa;
+  int gear_cmd, gear;
+  double engine_speed_rpm;
+  double wheel_speed_fl_mps, wheel_speed_fr_mps, wheel_speed_rl_mps, wheel_speed_rr_mps;  ///< measured
+  double est_x_m, est_y_m, est_psi_rad, est_vx_mps;
+  int dead_reckoned;
+  double s_m;
+  int lap;
+  double v_ref_mps, cross_track_error_m, heading_error_rad, speed_error_mps;
+  double bank_rad, slip_angle_front_rad, slip_angle_rear_rad;
+  int supervisor_state;  ///< ct_state number (9 nominal, 8 caution, 10, 11, 12)
+  int joystick_override, localization_ok, path_ok, using_stop_path, left_track;
+};
+
+/// The column names, in LogRow order.
+const std::vector<std::string>& LogColumns();
+void WriteLogCsv(const std::vector<LogRow>& rows, const std::string& path);
+
+struct TrackingMetrics {
+  double xte_rms_m = 0.0, xte_max_abs_m = 0.0, xte_min_m = 0.0, xte_max_m = 0.0;
+  double heading_err_rms_rad = 0.0, heading_err_max_abs_rad = 0.0, heading_err_min_rad = 0.0, heading_err_max_rad = 0.0;
+  double speed_err_rms_mps = 0.0, speed_err_mean_mps = 0.0;
+  double speed_mean_mps = 0.0, ay_max_mps2 = 0.0;
+  std::int64_t samples = 0;
+};
+
+struct LapResult {
+  int lap = 0;  ///< 1-based
+  double t_start_s = 0.0;
+  double time_s = 0.0;
+  TrackingMetrics metrics;
+};
+
+struct SafetyEventRecord {
+  double t_s = 0.0;
+  std::string kind, action, from, to;
+};
+
+struct ClosedLoopSummary {
+  std::string status;   ///< "ok" (all laps), "stopped" (stopped by the supervisor, on track),
+                        ///< "left_track", "timeout", "failed"
+  std::string message;
+  std::string controller;
+  int laps_requested = 0;
+  std::vector<LapResult> laps;
+  TrackingMetrics metrics;  ///< while nominal/caution
+  bool left_track = false;
+  double left_track_t_s = std::numeric_limits<double>::quiet_NaN();
+  double min_boundary_margin_m = 0.0;  ///< smallest distance from the car's side to a boundary
+  std::vector<SafetyEventRecord> safety_events;
+  std::vector<std::string> faults;
+  std::string final_state;  ///< supervisor state at the end
+  double final_speed_mps = 0.0;
+  double stop_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< from the first stop event to rest
+  double controller_time_p50_ms = 0.0, controller_time_p99_ms = 0.0, controller_time_max_ms = 0.0;
+  std::int64_t controller_steps = 0;
+  double sim_time_s = 0.0, wall_time_s = 0.0, real_time_factor = 0.0;
+  std::uint64_t seed = 0;
+};
+
+/// The inputs of one run.
+struct ClosedLoopSetup {
+  planning::Track track;
+  planning::Raceline raceline;
+  models::VehicleParams controller_vehicle;  ///< what the stack believes (planner limits)
+  models::VehicleParams plant_vehicle;       ///< the simulated car
+  SimConfig sim;
+};
+
+/// Files of a run; empty = the repository's defaults (data/tracks/IMS.csv, the shipped IMS
+/// raceline, config/av24.yaml for both vehicles, config/sim.yaml).
+struct ClosedLoopFiles {
+  std::string track, raceline, controller_vehicle, plant_vehicle, sim;
+};
+/// Loads and validates everything (throws std::runtime_error naming the file).
+ClosedLoopSetup LoadClosedLoopSetup(const ClosedLoopFiles& files);
+
+/// Runs the closed loop. `controller` is used for the whole run (Reset at the start). Setup
+/// errors throw std::runtime_error; what happens during the run is in the summary. If `log` is
+/// given and options.record_log, the rows are written there.
+ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controller* controller,
+                                const ClosedLoopOptions& options, std::vector<LogRow>* log = nullptr);
+
+}  // namespace chicane::sim

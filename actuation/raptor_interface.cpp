@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
+
+#include "actuation/steering_conversion.h"
 
 namespace chicane::actuation {
 
@@ -11,7 +12,6 @@ namespace {
 
 constexpr double kKphToMps = 1.0 / 3.6;
 constexpr double kMphToMps = 0.44704;
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::size_t I(CommandField f) { return static_cast<std::size_t>(f); }
 std::size_t I(ReportField f) { return static_cast<std::size_t>(f); }
@@ -98,9 +98,9 @@ CommandStatus RaptorInterface::SetCommand(const RaptorCommand& c) noexcept {
     s.gear = intended_.gear;
     status = CommandStatus::kInvalid;
   } else {
-    const double max_road_rad = options_.max_steering_wheel_deg / options_.steering_ratio / kDegPerRad;
+    const double max_road_rad = SteeringWheelDegToRoadWheelRad(options_.max_steering_wheel_deg, options_.steering_ratio);
     const double road = std::clamp(c.steering_road_wheel_rad, -max_road_rad, max_road_rad);
-    s.steering_wheel_deg = road * kDegPerRad * options_.steering_ratio;
+    s.steering_wheel_deg = RoadWheelRadToSteeringWheelDeg(road, options_.steering_ratio);
     s.throttle_pct = std::clamp(c.throttle_pct, 0.0, options_.max_throttle_pct);
     s.brake_front_kPa = std::clamp(c.brake_front_kPa, 0.0, options_.max_brake_kPa);
     s.brake_rear_kPa = std::clamp(c.brake_rear_kPa, 0.0, options_.max_brake_kPa);
@@ -145,7 +145,7 @@ DecodeStatus RaptorInterface::OnFrame(const CanFrame& frame) noexcept {
   }
   if (updated(ReportField::kSteeringWheel_deg)) {
     report_.steering_wheel_angle_deg = get(ReportField::kSteeringWheel_deg);
-    report_.steering_road_wheel_rad = report_.steering_wheel_angle_deg / kDegPerRad / options_.steering_ratio;
+    report_.steering_road_wheel_rad = SteeringWheelDegToRoadWheelRad(report_.steering_wheel_angle_deg, options_.steering_ratio);
     report_.steering_valid = true;
   }
   if (updated(ReportField::kSysState)) {

@@ -9,6 +9,7 @@
 
 #include "apps/maneuver_command.h"
 #include "apps/can_command.h"
+#include "apps/sim_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"chicane: model-based control research platform for the IAC AV-24"};
@@ -90,6 +91,35 @@ int main(int argc, char** argv) {
   can_enc->add_option("signals", can_encode.assignments, "signal=value ... (value: number or value label)");
   can_enc->add_flag("--json", can_encode.json, "Print a JSON report with requested and sent values");
   can_enc->callback([&] { exit_code = chicane::apps::RunCanEncode(can_encode, std::cout, std::cerr); });
+  chicane::apps::SimCommandOptions sim_opts;
+  auto* simc = app.add_subcommand(
+      "sim",
+      "Closed-loop simulation: planner, supervisor and controller against the simulated AV-24.\n"
+      "Writes DIR/summary.json (status, laps, tracking errors, safety events, controller time) and\n"
+      "DIR/log.csv (columns in docs/log_schema.md). Faults: KIND@T[+DURATION] with KIND one of\n"
+      "localization-loss, path-stall, joystick-override, joystick-loss, yellow-flag, red-flag,\n"
+      "green-flag, purple-flag, black-flag, checkered-flag");
+  simc->add_option("--track", sim_opts.track_file, "Track file (default data/tracks/IMS.csv)");
+  simc->add_option("--raceline", sim_opts.raceline_file, "Raceline CSV (default data/racelines/ims_raceline.csv)");
+  simc->add_option("--controller", sim_opts.controller, "Controller file or name in config/controllers/")->capture_default_str();
+  simc->add_option("--laps", sim_opts.laps, "Laps to drive")->capture_default_str();
+  simc->add_option("--v-max", sim_opts.v_max_mps, "Speed cap on the raceline [m/s]");
+  simc->add_option("--vehicle", sim_opts.vehicle_file, "Vehicle file the stack uses (default config/av24.yaml)");
+  simc->add_option("--plant-vehicle", sim_opts.plant_vehicle_file, "Vehicle file of the simulated car (default: --vehicle)");
+  simc->add_option("--sim-config", sim_opts.sim_file, "Simulator file (default config/sim.yaml)");
+  simc->add_option("--supervisor", sim_opts.supervisor_file, "Supervisor file (default config/supervisor.yaml)");
+  simc->add_option("--seed", sim_opts.seed, "Sensor noise seed (default: sim file)");
+  simc->add_option("--out", sim_opts.out_dir, "Output directory")->required();
+  simc->add_option("--fault", sim_opts.faults, "Fault KIND@T[+DURATION] (repeatable)");
+  simc->add_option("--log-rate-hz", sim_opts.log_rate_hz, "Rows per second of log.csv")->capture_default_str();
+  simc->add_option("--localization-loss", sim_opts.localization_loss,
+                   "controlled_stop (default) | brake_hold_steering (the paper's car)");
+  simc->add_option("--max-time", sim_opts.max_time_s, "Simulated time limit [s] (default: twice the expected time)");
+  simc->add_option("--start-speed", sim_opts.start_speed_mps, "Start speed [m/s] (default: min(v-max, raceline))");
+  simc->add_option("--steering-dead-time", sim_opts.steering_dead_time_s, "Steering dead time [s] (default: sim file)");
+  simc->add_option("--brake-dead-time", sim_opts.brake_dead_time_s, "Brake dead time [s] (default: sim file)");
+  simc->add_flag("!--no-noise", sim_opts.noise, "Switch all sensor noise off");
+  simc->callback([&] { exit_code = chicane::apps::RunSimCommand(sim_opts, std::cout); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

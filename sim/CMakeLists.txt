@@ -8,3 +8,4 @@ add_subdirectory(bench)
 
 # The Raptor emulator (sim/raptor_emulator.*) adds its sources here when present.
 include(raptor_emulator.cmake OPTIONAL)
+include(closed_loop.cmake OPTIONAL)

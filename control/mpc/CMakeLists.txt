@@ -2,3 +2,7 @@
 chicane_library(chicane_mpc
   SOURCES path_reference.cpp nmpc_options.cpp nmpc_problem.cpp ipopt_solver.cpp nmpc_controller.cpp
   DEPS chicane_models chicane_control PkgConfig::IPOPT)
+
+chicane_benchmark(nmpc_benchmark
+  SOURCES bench/nmpc_benchmark.cpp
+  DEPS chicane_mpc)

@@ -158,7 +158,7 @@ IpoptSolver::IpoptSolver(NmpcProblem* problem) : problem_(problem), tnlp_raw_(nu
   o.SetNumericValue("tol", opt.tolerance);
   o.SetNumericValue("acceptable_tol", 1e-4);
   o.SetIntegerValue("acceptable_iter", 3);
-  o.SetStringValue("mu_strategy", "adaptive");
+  o.SetStringValue("mu_strategy", "monotone");
   o.SetStringValue("print_timing_statistics", "no");
   const std::size_t n = static_cast<std::size_t>(problem->num_variables());
   const std::size_t m = static_cast<std::size_t>(problem->num_constraints());
@@ -192,7 +192,7 @@ SolveStats IpoptSolver::Solve(const PrimalDual& start, bool warm, int max_iterat
     o.SetNumericValue("warm_start_bound_push", 1e-6);
     o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
     o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
-    o.SetNumericValue("mu_init", 1e-4);
+    o.SetNumericValue("mu_init", 1e-6);
   } else {
     o.SetStringValue("warm_start_init_point", "no");
     o.SetNumericValue("mu_init", 0.1);

@@ -1,0 +1,153 @@
+// Solve-time benchmark of the NMPC over a simulated closed-loop lap of a synthetic oval (two
+// 743 m straights and two 400 m radius turns, 4.0 km) at 56 m/s: thousands of warm-started solves.
+// The plant integrates the shared model in world coordinates (1 ms RK4) with the 0.04 s actuator
+// delay. Reports the solve-time median and p99, iterations, failures, and how the time splits
+// between our function/derivative evaluations and Ipopt itself (MUMPS and the interior-point
+// linear algebra). Cycles: CHICANE_NMPC_BENCH_CYCLES (default 3600 = one lap).
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <vector>
+
+#include "control/mpc/bench/oval_track.h"
+#include "control/mpc/nmpc_controller.h"
+#include "models/single_track.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::control::mpc::bench {
+namespace {
+
+void IntegrateWorld(const models::VehicleParams& p, const models::Input<double>& u, double h,
+                    models::StateVector<double>* x) {
+  const models::Road<double> road{};
+  models::StateVector<double> k1, k2, k3, k4;
+  models::ComputeStateDerivative(p, *x, u, road, &k1);
+  models::StateVector<double> a = *x + 0.5 * h * k1;
+  models::ComputeStateDerivative(p, a, u, road, &k2);
+  a = *x + 0.5 * h * k2;
+  models::ComputeStateDerivative(p, a, u, road, &k3);
+  a = *x + h * k3;
+  models::ComputeStateDerivative(p, a, u, road, &k4);
+  *x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? (1.0 - f) * v[i] + f * v[i + 1] : v[i];
+}
+
+void BM_NmpcOvalLap(benchmark::State& state) {
+  const models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  const OvalTrack track(743.0, 400.0);
+  const double v_ref = 56.0;
+  const int gear = 6;
+  const char* env = std::getenv("CHICANE_NMPC_BENCH_CYCLES");
+  const int cycles = env != nullptr ? std::max(10, std::atoi(env)) : 3600;
+  NmpcOptions opt;
+  opt.max_solve_time_s = 0.0;  // measure the uncapped warm solve; the iteration cap stays
+  for (auto _ : state) {
+    NmpcController mpc(p, opt);
+    models::StateVector<double> x = models::StateVector<double>::Zero();
+    x[models::kY] = 0.5;
+    x[models::kVx] = v_ref;
+    x[models::kThrottle] = 25.0;
+    Command last;
+    last.throttle_pct = 25.0;
+    last.gear = gear;
+    std::deque<std::pair<double, Command>> sent{{-1.0, last}};
+    std::vector<double> solve_ms, iters, eval_share, hess_share;
+    int failed = 0, degraded = 0;
+    double sum_n2 = 0.0, sum_dv2 = 0.0;
+    PathReference ref;
+    auto measure = [&](double t) {
+      double s = 0.0, n = 0.0, mu = 0.0;
+      track.Project(x[models::kX], x[models::kY], x[models::kPsi], &s, &n, &mu);
+      track.Reference(s - 2.0, v_ref, 6.0, 90, 2.0, &ref);
+      NmpcMeasurement m;
+      m.t_s = t;
+      m.s_m = 2.0;
+      m.n_m = n;
+      m.mu_rad = mu;
+      m.vx_mps = x[models::kVx];
+      m.vy_mps = x[models::kVy];
+      m.yaw_rate_radps = x[models::kYawRate];
+      m.steer_rad = x[models::kSteer];
+      m.throttle_pct = x[models::kThrottle];
+      m.brake_front_kPa = x[models::kBrakeFront];
+      m.brake_rear_kPa = x[models::kBrakeRear];
+      return m;
+    };
+    double t = 0.0;
+    if (mpc.Prepare(measure(t), ref, gear, last).code != StatusCode::kOk) {
+      state.SkipWithError("cold solve failed");
+      return;
+    }
+    std::printf("cold solve: %d iterations, %.1f ms\n", mpc.last().stats.iterations, 1e3 * mpc.last().stats.solve_time_s);
+    for (int c = 0; c < cycles; ++c) {
+      const NmpcMeasurement m = measure(t);
+      Command cmd = last;
+      const Status st = mpc.Step(m, ref, gear, &cmd);
+      const SolveStats& s = mpc.last().stats;
+      if (st.code == StatusCode::kFailed) {
+        ++failed;
+        cmd = last;
+        mpc.RecordSentCommand(cmd, t);
+      } else if (st.code == StatusCode::kDegraded) {
+        ++degraded;
+      }
+      solve_ms.push_back(1e3 * s.solve_time_s);
+      iters.push_back(s.iterations);
+      const double eval = s.eval_f_g_s + s.eval_jacobian_s + s.eval_hessian_s;
+      if (s.solve_time_s > 0.0) {
+        eval_share.push_back(eval / s.solve_time_s);
+        hess_share.push_back(s.eval_hessian_s / s.solve_time_s);
+      }
+      last = cmd;
+      sent.emplace_back(t, cmd);
+      for (int i = 0; i < 20; ++i) {
+        const double tau = t + 1e-3 * i;
+        while (sent.size() > 1 && sent[1].first + opt.actuator_delay_s <= tau + 1e-9) sent.pop_front();
+        const Command& a = sent.front().second;
+        models::Input<double> u;
+        u.steer_cmd_rad = a.steer_rad;
+        u.throttle_cmd_pct = a.throttle_pct;
+        u.brake_front_cmd_kPa = a.brake_front_kPa;
+        u.brake_rear_cmd_kPa = a.brake_rear_kPa;
+        u.gear = a.gear;
+        IntegrateWorld(p, u, 1e-3, &x);
+      }
+      t += opt.control_period_s;
+      sum_n2 += m.n_m * m.n_m;
+      sum_dv2 += (m.vx_mps - v_ref) * (m.vx_mps - v_ref);
+    }
+    const double n = static_cast<double>(cycles);
+    state.counters["solves"] = n;
+    state.counters["median_ms"] = Quantile(solve_ms, 0.5);
+    state.counters["p99_ms"] = Quantile(solve_ms, 0.99);
+    state.counters["max_ms"] = Quantile(solve_ms, 1.0);
+    state.counters["iter_median"] = Quantile(iters, 0.5);
+    state.counters["iter_p99"] = Quantile(iters, 0.99);
+    state.counters["failed_pct"] = 100.0 * failed / n;
+    state.counters["degraded_pct"] = 100.0 * degraded / n;
+    state.counters["eval_share"] = Quantile(eval_share, 0.5);
+    state.counters["hessian_share"] = Quantile(hess_share, 0.5);
+    state.counters["rms_n_m"] = std::sqrt(sum_n2 / n);
+    state.counters["rms_dv_mps"] = std::sqrt(sum_dv2 / n);
+  }
+}
+BENCHMARK(BM_NmpcOvalLap)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+}  // namespace chicane::control::mpc::bench
+
+BENCHMARK_MAIN();

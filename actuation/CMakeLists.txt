@@ -3,7 +3,7 @@
 chicane_library(chicane_actuation
   SOURCES dbc.cpp signal_codec.cpp dbc_codec.cpp raptor_types.cpp raptor_config.cpp ct_state_machine.cpp
           raptor_bus_map.cpp raptor_interface.cpp can_transport.cpp socketcan_transport.cpp udp_transport.cpp
-          inprocess_bus.cpp candump_log.cpp
+          inprocess_bus.cpp candump_log.cpp can_writer.cpp
   DEPS yaml-cpp Threads::Threads)
 if(CHICANE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

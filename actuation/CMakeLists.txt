@@ -5,6 +5,7 @@ chicane_library(chicane_actuation
           raptor_bus_map.cpp raptor_interface.cpp can_transport.cpp socketcan_transport.cpp udp_transport.cpp
           inprocess_bus.cpp candump_log.cpp can_writer.cpp
   DEPS yaml-cpp Threads::Threads)
+add_subdirectory(bench)
 if(CHICANE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "CHICANE_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")

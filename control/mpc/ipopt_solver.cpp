@@ -4,6 +4,8 @@
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +20,11 @@ std::mutex& IpoptMutex() {
 namespace {
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 }  // namespace
 
 class IpoptSolver::Tnlp : public Ipopt::TNLP {
@@ -201,10 +208,12 @@ SolveStats IpoptSolver::Solve(const PrimalDual& start, bool warm, int max_iterat
   Ipopt::ApplicationReturnStatus status;
   {
     std::lock_guard<std::mutex> lock(IpoptMutex());
+    const double cpu0 = ThreadCpuSeconds();
     t.t_start = Clock::now();
     t.t_last_iter = t.t_start;
     status = handles_->app->OptimizeTNLP(handles_->tnlp);
     stats.solve_time_s = Seconds(Clock::now() - t.t_start);
+    stats.solve_cpu_time_s = ThreadCpuSeconds() - cpu0;
   }
   stats.ipopt_status = static_cast<int>(status);
   stats.iterations = t.iterations;

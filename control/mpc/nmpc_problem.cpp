@@ -13,9 +13,7 @@ constexpr int kNu = kNumInputs;
 constexpr int kNw = kNz + kNu;  // arguments of one interval map
 
 using Ad13 = models::AutoDiff<kNw>;
-using Ad2nd13 = Eigen::AutoDiffScalar<Eigen::Matrix<Ad13, kNw, 1>>;
 using Ad10 = models::AutoDiff<kNz>;
-using Ad2nd10 = Eigen::AutoDiffScalar<Eigen::Matrix<Ad10, kNz, 1>>;
 
 /// Seeds a nested AutoDiff variable: value v (physical), derivative `scale` along direction i in
 /// both levels, so the result's derivatives are with respect to the NLP (scaled) variable.
@@ -41,7 +39,162 @@ models::AutoDiff<N> SeedFirstOrder(double v, double scale, int i) {
 
 int Tri(int a, int b) { return a * (a + 1) / 2 + b; }  // a >= b
 
+/// Nested AutoDiff over N chosen arguments: Var() seeds argument slot i in both levels, Const()
+/// is a constant.
+template <int N>
+struct Nested {
+  using Inner = models::AutoDiff<N>;
+  using Outer = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, N, 1>>;
+  static Outer Var(double v, int i) { return SeedSecondOrder<N>(v, 1.0, i); }
+  static Outer Const(double v) { return Outer(Inner(v, Eigen::Matrix<double, N, 1>::Zero())); }
+};
+
+// Arguments (indices into (z, u), 13 slots) that enter the model nonlinearly. Throttle and brake
+// commands enter only their first-order lags (linear): their second derivatives are zero.
+constexpr std::array<int, 9> kBodyArgs = {kS, models::kVx, models::kVy, models::kYawRate, models::kSteer,
+                                          models::kThrottle, models::kBrakeFront, models::kBrakeRear,
+                                          kNz + kSteerCmd};
+constexpr std::array<int, 6> kKinematicArgs = {kS, kN, kMu, models::kVx, models::kVy, models::kYawRate};
+// The tyre forces (friction utilisation) depend on these states only.
+constexpr std::array<int, 8> kTyreArgs = {kS, models::kVx, models::kVy, models::kYawRate, models::kSteer,
+                                          models::kThrottle, models::kBrakeFront, models::kBrakeRear};
+
+using Mat13 = Eigen::Matrix<double, kNw, kNw>;
+using Sens = Eigen::Matrix<double, kNz, kNw>;  // d z_e / d (z_k, u_k), NLP units
+
 }  // namespace
+
+struct NmpcProblem::Scratch {
+  struct Eval {
+    PathState<double> z{};
+    Eigen::Matrix<double, kNz, kNz> a;  // d f / d z at (z_e, u)
+    Sens s;                             // d z_e / d w
+    Eigen::Matrix<double, kNz, 1> mu;   // adjoint of f(z_e, u)
+  };
+  std::vector<Eval> evals;
+};
+
+NmpcProblem::~NmpcProblem() = default;
+
+void NmpcProblem::AddIntervalHessian(const double* x, int k, const std::array<double, kNumPathStates>& weight,
+                                     double* values) const noexcept {
+  const int m = opt_.substeps_per_interval;
+  const double h = opt_.interval_s / m;
+  std::vector<Scratch::Eval>& ev = scratch_->evals;
+  PathState<double> y = StateAt(x, k);
+  const InputVector<double> u = InputAt(x, k);
+  // Sensitivities of the interval's start state and input with respect to the NLP variables.
+  Sens sy = Sens::Zero();
+  Eigen::Matrix<double, kNu, kNw> su = Eigen::Matrix<double, kNu, kNw>::Zero();
+  for (int i = 0; i < kNz; ++i) sy(i, i) = kStateScale[static_cast<std::size_t>(i)];
+  for (int j = 0; j < kNu; ++j) su(j, kNz + j) = kInputScale[static_cast<std::size_t>(j)];
+
+  // Forward pass: stage arguments, model Jacobians, sensitivities.
+  static constexpr double kC[4] = {0.0, 0.5, 0.5, 1.0};
+  static constexpr double kB[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+  InputVector<Ad13> ua;
+  for (int j = 0; j < kNu; ++j) ua[static_cast<std::size_t>(j)] = SeedFirstOrder<kNw>(u[static_cast<std::size_t>(j)], 1.0, kNz + j);
+  for (int step = 0; step < m; ++step) {
+    PathState<double> kprev{};
+    Sens sk_prev = Sens::Zero();
+    PathState<double> ysum = y;
+    Sens ssum = sy;
+    for (int st = 0; st < 4; ++st) {
+      Scratch::Eval& e = ev[static_cast<std::size_t>(4 * step + st)];
+      for (int i = 0; i < kNz; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        e.z[ui] = y[ui] + kC[st] * h * kprev[ui];
+      }
+      e.s = sy + (kC[st] * h) * sk_prev;
+      PathState<Ad13> za;
+      for (int i = 0; i < kNz; ++i) za[static_cast<std::size_t>(i)] = SeedFirstOrder<kNw>(e.z[static_cast<std::size_t>(i)], 1.0, i);
+      PathState<Ad13> fa;
+      ComputePathStateDerivative(ctx_, za, ua, &fa);
+      Eigen::Matrix<double, kNz, kNu> b;
+      for (int i = 0; i < kNz; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        kprev[ui] = fa[ui].value();
+        for (int j = 0; j < kNz; ++j) e.a(i, j) = fa[ui].derivatives()[j];
+        for (int j = 0; j < kNu; ++j) b(i, j) = fa[ui].derivatives()[kNz + j];
+      }
+      sk_prev = e.a * e.s + b * su;
+      for (int i = 0; i < kNz; ++i) ysum[static_cast<std::size_t>(i)] += kB[st] * h * kprev[static_cast<std::size_t>(i)];
+      ssum += (kB[st] * h) * sk_prev;
+    }
+    y = ysum;
+    sy = ssum;
+  }
+
+  // Reverse pass: adjoints of every model evaluation.
+  Eigen::Matrix<double, kNz, 1> ybar;
+  for (int i = 0; i < kNz; ++i) ybar[i] = weight[static_cast<std::size_t>(i)];
+  for (int step = m - 1; step >= 0; --step) {
+    Eigen::Matrix<double, kNz, 1> kbar[4];
+    for (int st = 0; st < 4; ++st) kbar[st] = (kB[st] * h) * ybar;
+    Eigen::Matrix<double, kNz, 1> ynew = ybar;
+    for (int st = 3; st >= 0; --st) {
+      Scratch::Eval& e = ev[static_cast<std::size_t>(4 * step + st)];
+      e.mu = kbar[st];
+      const Eigen::Matrix<double, kNz, 1> zbar = e.a.transpose() * e.mu;
+      ynew += zbar;
+      if (st > 0) kbar[st - 1] += (kC[st] * h) * zbar;
+    }
+    ybar = ynew;
+  }
+
+  // Per evaluation: Hessian of mu_e' f in the (z, u) arguments, mapped by S_e.
+  Mat13 hsum = Mat13::Zero();
+  for (int e_idx = 0; e_idx < 4 * m; ++e_idx) {
+    const Scratch::Eval& e = ev[static_cast<std::size_t>(e_idx)];
+    Mat13 g = Mat13::Zero();
+    {
+      using NB = Nested<9>;
+      PathState<NB::Outer> z;
+      InputVector<NB::Outer> un;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NB::Const(e.z[static_cast<std::size_t>(i)]);
+      for (int j = 0; j < kNu; ++j) un[static_cast<std::size_t>(j)] = NB::Const(u[static_cast<std::size_t>(j)]);
+      for (int a = 0; a < 9; ++a) {
+        const int arg = kBodyArgs[static_cast<std::size_t>(a)];
+        if (arg < kNz) {
+          z[static_cast<std::size_t>(arg)] = NB::Var(e.z[static_cast<std::size_t>(arg)], a);
+        } else {
+          un[static_cast<std::size_t>(arg - kNz)] = NB::Var(u[static_cast<std::size_t>(arg - kNz)], a);
+        }
+      }
+      PathState<NB::Outer> f;
+      ComputeBodyDerivative(ctx_, z, un, &f);
+      NB::Outer l = NB::Const(0.0);
+      for (int i = models::kVx; i < kNz; ++i)
+        if (e.mu[i] != 0.0) l = l + e.mu[i] * f[static_cast<std::size_t>(i)];
+      for (int a = 0; a < 9; ++a)
+        for (int b = 0; b < 9; ++b)
+          g(kBodyArgs[static_cast<std::size_t>(a)], kBodyArgs[static_cast<std::size_t>(b)]) +=
+              l.derivatives()[a].derivatives()[b];
+    }
+    {
+      using NK = Nested<6>;
+      PathState<NK::Outer> z;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NK::Const(e.z[static_cast<std::size_t>(i)]);
+      for (int a = 0; a < 6; ++a) {
+        const int arg = kKinematicArgs[static_cast<std::size_t>(a)];
+        z[static_cast<std::size_t>(arg)] = NK::Var(e.z[static_cast<std::size_t>(arg)], a);
+      }
+      PathState<NK::Outer> f;
+      ComputePathKinematics(ctx_, z, &f);
+      const NK::Outer l = e.mu[kS] * f[kS] + e.mu[kN] * f[kN] + e.mu[kMu] * f[kMu];
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b)
+          g(kKinematicArgs[static_cast<std::size_t>(a)], kKinematicArgs[static_cast<std::size_t>(b)]) +=
+              l.derivatives()[a].derivatives()[b];
+    }
+    Mat13 sfull;
+    sfull.topRows<kNz>() = e.s;
+    sfull.bottomRows<kNu>() = su;
+    hsum.noalias() += sfull.transpose() * g * sfull;
+  }
+  for (int a = 0; a < kNw; ++a)
+    for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += hsum(a, b);
+}
 
 NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions& options)
     : opt_(options), n_(options.horizon_steps) {
@@ -114,6 +267,8 @@ NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions&
     for (int b = 0; b <= a; ++b) add_h(Z(n_, 0) + a, Z(n_, 0) + b);
   hess_slack_begin_.push_back(static_cast<int>(hess_rows_.size()));
   add_h(SlackTrack(n_), SlackTrack(n_));
+  scratch_ = std::make_unique<Scratch>();
+  scratch_->evals.resize(static_cast<std::size_t>(4 * opt_.substeps_per_interval));
 }
 
 void NmpcProblem::SetData(const PathReference* ref, const PathState<double>& z_init, const InputVector<double>& u_prev,
@@ -390,44 +545,33 @@ void NmpcProblem::HessianValues(const double* x, double obj_factor, const double
   }
   values[hess_slack_begin_[static_cast<std::size_t>(n_)]] += obj_factor * 2.0 * opt_.slack_l2_weight;
 
-  // Constraints: friction utilisation (states only) and the dynamics (states and inputs).
+  // Constraints: friction utilisation (tyre states only) and the dynamics (states and inputs).
   for (int k = 0; k < n_; ++k) {
     const int r0 = RowStage(k);
     const double lf = lambda[r0 + kNu + 2];
     const double lr = lambda[r0 + kNu + 3];
     if (lf != 0.0 || lr != 0.0) {
-      PathState<Ad2nd10> z;
-      for (int i = 0; i < kNz; ++i) {
-        const auto ui = static_cast<std::size_t>(i);
-        z[ui] = SeedSecondOrder<kNz>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
+      using NT = Nested<8>;
+      PathState<NT::Outer> z;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NT::Const(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)]);
+      for (int a = 0; a < 8; ++a) {
+        const auto arg = static_cast<std::size_t>(kTyreArgs[static_cast<std::size_t>(a)]);
+        z[arg] = SeedSecondOrder<8>(x[Z(k, static_cast<int>(arg))] * kStateScale[arg], kStateScale[arg], a);
       }
-      Ad2nd10 uf, ur;
+      NT::Outer uf, ur;
       ComputeUtilisation(ctx_, z, &uf, &ur);
-      const Ad2nd10 l = lf * uf + lr * ur;
-      for (int a = 0; a < kNz; ++a)
-        for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += l.derivatives()[a].derivatives()[b];
+      const NT::Outer l = lf * uf + lr * ur;
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b) {
+          const int ia = kTyreArgs[static_cast<std::size_t>(a)];
+          const int ib = kTyreArgs[static_cast<std::size_t>(b)];
+          if (ia >= ib) values[HessBlockIndex(k, ia, ib)] += l.derivatives()[a].derivatives()[b];
+        }
     }
-    PathState<Ad2nd13> z;
-    InputVector<Ad2nd13> u;
-    for (int i = 0; i < kNz; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      z[ui] = SeedSecondOrder<kNw>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
-    }
-    for (int j = 0; j < kNu; ++j) {
-      const auto uj = static_cast<std::size_t>(j);
-      u[uj] = SeedSecondOrder<kNw>(x[U(k, j)] * kInputScale[uj], kInputScale[uj], kNz + j);
-    }
-    PathState<Ad2nd13> z1;
-    IntegrateInterval(ctx_, z, u, opt_.interval_s, opt_.substeps_per_interval, &z1);
-    // g_dyn_i = z_{k+1,i} - F_i / scale_i: its Hessian is -Hessian(F_i) / scale_i.
-    Ad2nd13 l = Ad2nd13(0.0);
-    for (int i = 0; i < kNz; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      const double li = lambda[r0 + kNu + 4 + i];
-      if (li != 0.0) l = l + (-li / kStateScale[ui]) * z1[ui];
-    }
-    for (int a = 0; a < kNw; ++a)
-      for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += l.derivatives()[a].derivatives()[b];
+    // g_dyn_i = z_{k+1,i} - F_i / scale_i: weight -lambda_i / scale_i on the physical F_i.
+    std::array<double, kNumPathStates> weight{};
+    for (int i = 0; i < kNz; ++i) weight[static_cast<std::size_t>(i)] = -lambda[r0 + kNu + 4 + i] / kStateScale[static_cast<std::size_t>(i)];
+    AddIntervalHessian(x, k, weight, values);
   }
 }
 

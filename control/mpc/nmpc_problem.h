@@ -17,11 +17,19 @@
 // Cost: sum over nodes 1..N of (n/tol_n)^2 + (mu/tol_mu)^2 + ((vx - v_ref(s))/tol_v)^2 (last node
 // times terminal_weight), input steps ((u_k - u_{k-1})/tol)^2, a linear brake cost, and L1 + L2
 // penalties on every slack.
-// Derivatives: Jacobian by forward AutoDiff<13> through the RK4 interval (the shared model inside);
-// Hessian of the Lagrangian by nested AutoDiff<AutoDiff<13>> of the multiplier-weighted interval
-// map, analytic for the quadratic cost terms.
+// Derivatives: Jacobian by forward AutoDiff<13> through the RK4 interval (the shared model inside).
+// Hessian of the Lagrangian, exact: for the dynamics, the second-order adjoint of the explicit RK4
+// composition. Each interval is a chain of model evaluations v_e = f(z_e, u) whose arguments z_e
+// are linear in the interval's start state and earlier v's, so
+//   Hessian(lambda' F) = sum_e S_e' Hessian_z(mu_e' f)(z_e, u) S_e,
+// with S_e = d(z_e, u)/d(z_k, u_k) from a forward sensitivity pass and mu_e the adjoint of v_e from
+// a reverse pass. The per-evaluation Hessians come from nested AutoDiff over only the arguments
+// that enter nonlinearly: 9 for the body part (s via the bank, vx, vy, r, steering, throttle and
+// brake states, steering command) and 6 for the path kinematics, instead of nested AutoDiff<13>
+// through the whole interval (about 2x the work per evaluation). Analytic for the quadratic cost.
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "control/mpc/nmpc_options.h"
@@ -45,6 +53,9 @@ class NmpcProblem {
 
   /// params and options must outlive the problem; options must be valid.
   NmpcProblem(const models::VehicleParams& params, const NmpcOptions& options);
+  ~NmpcProblem();
+  NmpcProblem(const NmpcProblem&) = delete;
+  NmpcProblem& operator=(const NmpcProblem&) = delete;
 
   /// The data of one solve: reference, initial path state (physical), last command sent
   /// (physical; clamped into the input bounds), gear held over the horizon.
@@ -92,6 +103,11 @@ class NmpcProblem {
 
  private:
   int HessBlockIndex(int k, int a, int b) const;  ///< slot of (a >= b) in stage/node block k
+  struct Scratch;
+  /// Adds the Hessian of sum_i weight_i F_i(z_k, u_k) (F the interval map, physical) with respect
+  /// to the NLP variables (z_k, u_k) to the lower triangle of stage block k.
+  void AddIntervalHessian(const double* x, int k, const std::array<double, kNumPathStates>& weight,
+                          double* values) const noexcept;
 
   const NmpcOptions& opt_;
   int n_;
@@ -110,6 +126,7 @@ class NmpcProblem {
   std::vector<int> hess_block_begin_;   ///< first slot of stage k's dense block
   std::vector<int> hess_slack_begin_;   ///< first slot of stage k's slack diagonal(s)
   std::vector<int> hess_cross_begin_;   ///< first slot of the (u_k, u_{k-1}) entries, k >= 1
+  std::unique_ptr<Scratch> scratch_;    ///< per-evaluation records of the Hessian passes
 };
 
 }  // namespace chicane::control::mpc

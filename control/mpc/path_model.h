@@ -36,11 +36,11 @@ struct ModelContext {
   double friction_scale = 1.0;  ///< the controller's belief of the road friction
 };
 
+/// The body part: the shared model's derivative of vx, vy, r and the actuator states (slots
+/// kVx..kBrakeRear of *zdot; the other slots are left alone). Depends on s only through the bank.
 template <typename T>
-void ComputePathStateDerivative(const ModelContext& c, const PathState<T>& z, const InputVector<T>& u,
-                                PathState<T>* zdot, models::ModelOutputs<T>* outputs = nullptr) {
-  using models::math::cos;
-  using models::math::sin;
+void ComputeBodyDerivative(const ModelContext& c, const PathState<T>& z, const InputVector<T>& u, PathState<T>* zdot,
+                           models::ModelOutputs<T>* outputs = nullptr) {
   models::StateVector<T> x;
   for (int i = 0; i < kNumPathStates; ++i) x[i] = z[static_cast<std::size_t>(i)];
   x[models::kX] = T(0.0);
@@ -58,7 +58,14 @@ void ComputePathStateDerivative(const ModelContext& c, const PathState<T>& z, co
   road.friction_scale = T(c.friction_scale);
   models::StateVector<T> xdot;
   models::ComputeStateDerivative(*c.params, x, in, road, &xdot, outputs);
+  for (int i = models::kVx; i < kNumPathStates; ++i) (*zdot)[static_cast<std::size_t>(i)] = xdot[i];
+}
 
+/// The path-coordinate kinematics (slots kS, kN, kMu of *zdot): the only equations of this folder.
+template <typename T>
+void ComputePathKinematics(const ModelContext& c, const PathState<T>& z, PathState<T>* zdot) {
+  using models::math::cos;
+  using models::math::sin;
   const T& n = z[kN];
   const T& mu = z[kMu];
   const T& vx = z[models::kVx];
@@ -69,7 +76,13 @@ void ComputePathStateDerivative(const ModelContext& c, const PathState<T>& z, co
   d[kS] = s_dot;
   d[kN] = vx * sin(mu) + vy * cos(mu);
   d[kMu] = z[models::kYawRate] - kappa * s_dot;
-  for (int i = models::kVx; i < kNumPathStates; ++i) d[static_cast<std::size_t>(i)] = xdot[i];
+}
+
+template <typename T>
+void ComputePathStateDerivative(const ModelContext& c, const PathState<T>& z, const InputVector<T>& u,
+                                PathState<T>* zdot, models::ModelOutputs<T>* outputs = nullptr) {
+  ComputeBodyDerivative(c, z, u, zdot, outputs);
+  ComputePathKinematics(c, z, zdot);
 }
 
 /// One control interval of length dt with the input held: `substeps` classical RK4 steps.
@@ -106,14 +119,15 @@ T AxleUtilisation(const models::AxleTyreParams& t, double friction_scale, const 
   return rx * rx + ry * ry;
 }
 
-/// Front and rear tyre utilisation at path state z (inputs do not enter the tyre forces).
+/// Front and rear tyre utilisation at path state z. The tyre forces depend on s (bank), vx, vy,
+/// r, the steering angle and the throttle/brake states only: not on n, mu or the inputs.
 template <typename T>
 void ComputeUtilisation(const ModelContext& c, const PathState<T>& z, T* front, T* rear) {
   InputVector<T> u{T(0.0), T(0.0), T(0.0)};
   u[kSteerCmd] = z[models::kSteer];
   PathState<T> zdot;
   models::ModelOutputs<T> o;
-  ComputePathStateDerivative(c, z, u, &zdot, &o);
+  ComputeBodyDerivative(c, z, u, &zdot, &o);
   *front = AxleUtilisation(c.params->tyre_front, c.friction_scale, o.normal_load_front_N, o.tyre_force_x_front_N,
                            o.tyre_force_y_front_N);
   *rear = AxleUtilisation(c.params->tyre_rear, c.friction_scale, o.normal_load_rear_N, o.tyre_force_x_rear_N,

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <memory>
 #include <vector>
 
 #include "control/mpc/bench/oval_track.h"
@@ -54,7 +55,10 @@ void BM_NmpcOvalLap(benchmark::State& state) {
   const char* env = std::getenv("CHICANE_NMPC_BENCH_CYCLES");
   const int cycles = env != nullptr ? std::max(10, std::atoi(env)) : 3600;
   NmpcOptions opt;
-  opt.max_solve_time_s = 0.0;  // measure the uncapped warm solve; the iteration cap stays
+  // Default: the uncapped warm solve (iteration cap only). CHICANE_NMPC_BENCH_CAP_MS sets the
+  // wall-time cap instead, as on the car.
+  const char* cap = std::getenv("CHICANE_NMPC_BENCH_CAP_MS");
+  opt.max_solve_time_s = cap != nullptr ? 1e-3 * std::atof(cap) : 0.0;
   for (auto _ : state) {
     NmpcController mpc(p, opt);
     models::StateVector<double> x = models::StateVector<double>::Zero();
@@ -65,7 +69,7 @@ void BM_NmpcOvalLap(benchmark::State& state) {
     last.throttle_pct = 25.0;
     last.gear = gear;
     std::deque<std::pair<double, Command>> sent{{-1.0, last}};
-    std::vector<double> solve_ms, iters, eval_share, hess_share;
+    std::vector<double> solve_ms, cpu_ms, iters, eval_share, hess_share;
     int failed = 0, degraded = 0;
     double sum_n2 = 0.0, sum_dv2 = 0.0;
     PathReference ref;
@@ -106,9 +110,10 @@ void BM_NmpcOvalLap(benchmark::State& state) {
         ++degraded;
       }
       solve_ms.push_back(1e3 * s.solve_time_s);
+      cpu_ms.push_back(1e3 * s.solve_cpu_time_s);
       iters.push_back(s.iterations);
       const double eval = s.eval_f_g_s + s.eval_jacobian_s + s.eval_hessian_s;
-      if (s.solve_time_s > 0.0) {
+      if (s.solve_time_s > 0.0) {  // shares of the wall time spent in our callbacks
         eval_share.push_back(eval / s.solve_time_s);
         hess_share.push_back(s.eval_hessian_s / s.solve_time_s);
       }
@@ -135,6 +140,8 @@ void BM_NmpcOvalLap(benchmark::State& state) {
     state.counters["median_ms"] = Quantile(solve_ms, 0.5);
     state.counters["p99_ms"] = Quantile(solve_ms, 0.99);
     state.counters["max_ms"] = Quantile(solve_ms, 1.0);
+    state.counters["cpu_median_ms"] = Quantile(cpu_ms, 0.5);
+    state.counters["cpu_p99_ms"] = Quantile(cpu_ms, 0.99);
     state.counters["iter_median"] = Quantile(iters, 0.5);
     state.counters["iter_p99"] = Quantile(iters, 0.99);
     state.counters["failed_pct"] = 100.0 * failed / n;
@@ -146,6 +153,62 @@ void BM_NmpcOvalLap(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_NmpcOvalLap)->Iterations(1)->Unit(benchmark::kSecond);
+
+/// The NLP's evaluations at one full-size point (N = 40), from a converged solve on the oval:
+/// what one Ipopt iteration costs outside MUMPS.
+class NlpEvaluations : public benchmark::Fixture {
+ public:
+  void SetUp(const benchmark::State&) override {
+    if (mpc) return;
+    p = models::LoadVehicleParams(models::DefaultVehicleFile());
+    track.Reference(0.0, 56.0, 6.0, 90, 2.0, &ref);
+    mpc = std::make_unique<NmpcController>(p, opt);
+    NmpcMeasurement m;
+    m.s_m = 2.0;
+    m.n_m = 0.5;
+    m.vx_mps = 56.0;
+    m.throttle_pct = 25.0;
+    Command last;
+    last.throttle_pct = 25.0;
+    last.gear = 6;
+    mpc->Prepare(m, ref, 6, last);
+    const NmpcProblem& prob = mpc->problem();
+    x.resize(static_cast<std::size_t>(prob.num_variables()));
+    for (int k = 0; k <= prob.horizon(); ++k) {
+      prob.SetState(k, mpc->PredictedState(k), x.data());
+      if (k < prob.horizon()) prob.SetInput(k, mpc->PlannedInput(k), x.data());
+    }
+    lambda.assign(static_cast<std::size_t>(prob.num_constraints()), 0.3);
+    g.resize(lambda.size());
+    jac.resize(static_cast<std::size_t>(prob.jacobian_nonzeros()));
+    hess.resize(static_cast<std::size_t>(prob.hessian_nonzeros()));
+  }
+  models::VehicleParams p;
+  OvalTrack track{743.0, 400.0};
+  PathReference ref;
+  NmpcOptions opt;
+  std::unique_ptr<NmpcController> mpc;
+  std::vector<double> x, lambda, g, jac, hess;
+};
+
+BENCHMARK_F(NlpEvaluations, Constraints)(benchmark::State& state) {
+  for (auto _ : state) {
+    mpc->problem().Constraints(x.data(), g.data());
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK_F(NlpEvaluations, Jacobian)(benchmark::State& state) {
+  for (auto _ : state) {
+    mpc->problem().JacobianValues(x.data(), jac.data());
+    benchmark::DoNotOptimize(jac.data());
+  }
+}
+BENCHMARK_F(NlpEvaluations, HessianOfLagrangian)(benchmark::State& state) {
+  for (auto _ : state) {
+    mpc->problem().HessianValues(x.data(), 1.0, lambda.data(), hess.data());
+    benchmark::DoNotOptimize(hess.data());
+  }
+}
 
 }  // namespace
 }  // namespace chicane::control::mpc::bench

@@ -209,7 +209,9 @@ MinCurvatureResult OptimizeMinCurvature(const Track& track_in, const MinCurvatur
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetStringValue("hessian_constant", "yes");
   app->Options()->SetStringValue("mu_strategy", "adaptive");
-  app->Options()->SetNumericValue("tol", 1e-10);
+  // A convex QP with bounds only: Mehrotra's predictor-corrector needs far fewer iterations.
+  app->Options()->SetStringValue("mehrotra_algorithm", "yes");
+  app->Options()->SetNumericValue("tol", 1e-9);
   app->Options()->SetIntegerValue("max_iter", 500);
   if (app->Initialize("") != Ipopt::Solve_Succeeded) {
     res.message = "Ipopt failed to initialise";

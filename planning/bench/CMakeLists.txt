@@ -1,0 +1,1 @@
+chicane_benchmark(planning_bench SOURCES planning_bench.cpp DEPS chicane_planning)

@@ -34,6 +34,21 @@ bool DeadReckoner::SetAnchor(const StateEstimate& good) noexcept {
   return true;
 }
 
+bool DeadReckoner::Fuse(const StateEstimate& fix, double position_gain, double heading_gain) noexcept {
+  if (!fix.valid) return false;
+  if (!has_anchor_ || std::abs(fix.t_s - current_.t_s) > 1e-9 || !(position_gain > 0.0 && position_gain <= 1.0) ||
+      !(heading_gain > 0.0 && heading_gain <= 1.0)) {
+    return SetAnchor(fix);
+  }
+  StateEstimate blended = fix;
+  blended.x_m = current_.x_m + position_gain * (fix.x_m - current_.x_m);
+  blended.y_m = current_.y_m + position_gain * (fix.y_m - current_.y_m);
+  blended.psi_rad = std::remainder(
+      current_.psi_rad + heading_gain * std::remainder(fix.psi_rad - current_.psi_rad, 2.0 * std::numbers::pi),
+      2.0 * std::numbers::pi);
+  return SetAnchor(blended);
+}
+
 bool DeadReckoner::Propagate(const OdometrySample& odo, StateEstimate* out) noexcept {
   if (!has_anchor_) return false;
   const double dt = odo.t_s - current_.t_s;

@@ -53,6 +53,14 @@ class DeadReckoner {
   bool SetAnchor(const StateEstimate& good) noexcept;
   bool has_anchor() const { return has_anchor_; }
 
+  /// A position/heading fix at the current time (call Propagate to fix.t_s first): blends the
+  /// propagated pose toward it, p += position_gain (p_fix - p), psi += heading_gain wrap(psi_fix -
+  /// psi) (a complementary filter: gains 1 re-anchor on the fix; smaller gains average the fixes'
+  /// noise over about 1/gain fixes, the propagation carrying the motion in between). Takes vx,
+  /// vy, yaw rate from `fix` and restarts the dead-reckoning clock. Without an anchor, or with a
+  /// fix at another time than the current estimate, it anchors on the fix. Gains in (0, 1].
+  bool Fuse(const StateEstimate& fix, double position_gain, double heading_gain) noexcept;
+
   /// Propagates from the previous step (or the anchor) to odo.t_s and writes the dead-reckoned
   /// estimate (dead_reckoned = true). Returns false, leaving *out untouched, without an anchor,
   /// for a time before the previous step or for non-finite input.

@@ -241,6 +241,8 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
   if (!rate_ok(log_rate_hz, 1.0)) return fail("log_rate_hz: outside [1, 1000]");
   if (!(stopped_linger_s >= 0.0) || !(left_track_linger_s >= 0.0)) return fail("linger times must be >= 0");
   if (!std::isfinite(override_steer_rad) || !(override_brake_kPa >= 0.0)) return fail("override_*: bad value");
+  if (!(gnss_position_gain > 0.0 && gnss_position_gain <= 1.0) || !(gnss_heading_gain > 0.0 && gnss_heading_gain <= 1.0))
+    return fail("gnss_*_gain: outside (0, 1]");
   std::string why;
   if (!supervisor.IsValid(&why)) return fail("supervisor." + why);
   if (!dead_reckoning.IsValid(&why)) return fail("dead_reckoning." + why);
@@ -473,7 +475,8 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       fix.vx_mps = have_wheels ? 0.5 * (held.wheel_speed.rl_mps + held.wheel_speed.rr_mps) : v0;
       fix.yaw_rate_radps = have_imu ? held.imu.yaw_rate_radps : x0[models::kYawRate];
       fix.valid = true;
-      dr.SetAnchor(fix);
+      if (have_fix) estimate_at(fix.t_s);  // propagate to the fix, then blend
+      dr.Fuse(fix, o.gnss_position_gain, o.gnss_heading_gain);
       last_fix_t = s.gnss.t_s;
       have_fix = true;
     }
@@ -604,7 +607,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     prev_x = px;
     prev_y = py;
     const bool at_rest = std::abs(vx) < 0.1;
-    if (!nominal && at_rest) {
+    if ((!nominal || sup_out.joystick_override) && at_rest) {
       if (stopped_since < 0.0) {
         stopped_since = t;
         sum.stop_distance_m = path_len_since_stop;
@@ -702,7 +705,8 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   } else if (done) {
     sum.status = end_status;
     if (end_status == "ok") sum.message = std::to_string(o.laps) + " laps completed";
-    else if (end_status == "stopped") sum.message = "stopped by the supervisor (" + sum.final_state + ") inside the track";
+    else if (end_status == "stopped")
+      sum.message = "stopped (" + sum.final_state + (sup_out.joystick_override ? ", joystick override" : "") + ") inside the track";
     else sum.message = "left the track at t = " + std::to_string(sum.left_track_t_s) + " s";
   } else {
     sum.status = "timeout";

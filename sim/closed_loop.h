@@ -9,9 +9,9 @@
 // joystick/remote heartbeat at 20 Hz, the logger at log_rate_hz. The controller's vehicle file and
 // the plant's may differ (model mismatch). Faults are injected at given times.
 //
-// Localization: the stack has no full estimator yet. A GNSS fix (noisy position and heading)
-// re-anchors estimation::DeadReckoner, which propagates with the gyro and the rear wheel speeds to
-// every control step. The heartbeat the supervisor watches is the time of the last fix. The body
+// Localization: the stack has no full estimator yet. A GNSS fix (noisy position and heading) is
+// blended into estimation::DeadReckoner (complementary filter, gains below), which propagates with
+// the gyro and the rear wheel speeds to every control step. The heartbeat the supervisor watches is the time of the last fix. The body
 // lateral velocity is not measured (0 in the estimate).
 //
 // Actuation seam: the command goes straight to sim::Plant::SetCommand (road-wheel angle, %, kPa,
@@ -91,6 +91,10 @@ struct ClosedLoopOptions {
   /// Joystick-override fault: the operator's road-wheel steering [rad] and brake [kPa].
   double override_steer_rad = 0.0;
   double override_brake_kPa = 1000.0;
+  /// Complementary-filter gains of each GNSS fix on position and heading (1 = take the fix as is).
+  /// The heading gain averages the fixes' heading noise over ~1/gain fixes. Domain (0, 1].
+  double gnss_position_gain = 0.5;
+  double gnss_heading_gain = 0.1;
   std::vector<Fault> faults;
   planning::OnlinePlannerOptions planner;
   control::SupervisorOptions supervisor;

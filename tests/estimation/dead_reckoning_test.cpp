@@ -109,3 +109,73 @@ TEST(DeadReckoning, NoAnchorNoEstimateAndTimesOut) {
 
 }  // namespace
 }  // namespace chicane::estimation
+
+namespace chicane::estimation {
+namespace {
+
+TEST(DeadReckoning, FuseBlendsTowardTheFix) {
+  DeadReckoner dr;
+  StateEstimate a;
+  a.valid = true;
+  a.vx_mps = 10.0;
+  dr.SetAnchor(a);
+  StateEstimate e;
+  OdometrySample o;
+  o.t_s = 1.0;
+  o.wheel_speed_rl_mps = o.wheel_speed_rr_mps = 10.0;
+  dr.Propagate(o, &e);  // x = 10 m
+  StateEstimate fix;
+  fix.valid = true;
+  fix.t_s = 1.0;
+  fix.x_m = 12.0;
+  fix.y_m = -1.0;
+  fix.psi_rad = 0.1;
+  fix.vx_mps = 10.0;
+  ASSERT_TRUE(dr.Fuse(fix, 0.25, 0.5));
+  EXPECT_NEAR(dr.current().x_m, 10.0 + 0.25 * 2.0, 1e-12);
+  EXPECT_NEAR(dr.current().y_m, -0.25, 1e-12);
+  EXPECT_NEAR(dr.current().psi_rad, 0.05, 1e-12);
+  EXPECT_FALSE(dr.current().dead_reckoned);
+  // Across the +-pi seam the heading blends the short way.
+  fix.psi_rad = -3.1;
+  StateEstimate b = fix;
+  b.psi_rad = 3.1;
+  dr.SetAnchor(b);
+  dr.Fuse(fix, 1.0, 0.5);
+  EXPECT_NEAR(std::abs(dr.current().psi_rad), M_PI, 1e-9);
+  // A fix at another time re-anchors.
+  fix.t_s = 5.0;
+  dr.Fuse(fix, 0.1, 0.1);
+  EXPECT_DOUBLE_EQ(dr.current().x_m, 12.0);
+}
+
+TEST(DeadReckoning, FusingNoisyHeadingsAveragesThem) {
+  // Straight line at psi = 0; fixes with heading noise +-0.003 rad alternating. Gain 0.1 leaves a
+  // bounded ripple of about 0.003 * 0.1 / (2 - 0.1) * 2 < 0.0004 rad instead of 0.003.
+  DeadReckoner dr;
+  StateEstimate a;
+  a.valid = true;
+  a.vx_mps = 50.0;
+  dr.SetAnchor(a);
+  StateEstimate e;
+  double worst = 0.0;
+  for (int k = 1; k <= 200; ++k) {
+    OdometrySample o;
+    o.t_s = 0.05 * k;
+    o.wheel_speed_rl_mps = o.wheel_speed_rr_mps = 50.0;
+    dr.Propagate(o, &e);
+    StateEstimate fix;
+    fix.valid = true;
+    fix.t_s = o.t_s;
+    fix.x_m = e.x_m;
+    fix.psi_rad = (k % 2 ? 0.003 : -0.003);
+    fix.vx_mps = 50.0;
+    dr.Fuse(fix, 0.5, 0.1);
+    if (k > 50) worst = std::max(worst, std::abs(dr.current().psi_rad));
+  }
+  EXPECT_LT(worst, 0.0004);
+  EXPECT_GT(worst, 0.0001);
+}
+
+}  // namespace
+}  // namespace chicane::estimation

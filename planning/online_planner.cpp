@@ -135,6 +135,9 @@ PathStatus OnlinePlanner::Step(const PlannerInput& in, LocalPath* path) noexcept
       !std::isfinite(in.now_s)) {
     return PathStatus::kNoPath;
   }
+  // Without any localization yet there is nothing to plan from; a pose that was valid once and
+  // then goes stale still gives the path along which the car stops.
+  if (!pose.valid && std::isnan(last_now_s_)) return PathStatus::kNoPath;
   const double dt = std::isnan(last_now_s_) ? 0.0 : std::clamp(in.now_s - last_now_s_, 0.0, 0.5);
 
   // 1. Speed target from race control and timeouts.

@@ -13,7 +13,9 @@
 #include "planning/online_planner.h"
 #include "planning/raceline.h"
 
-// Counting global allocator: the planner's cycle must not call it.
+// Counting global allocator: the planner's cycle must not call it. GCC sees the replaced
+// operators inline as malloc/free and warns about new/delete pairs it cannot match; they match.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
@@ -375,6 +377,16 @@ TEST_F(PlannerTest, NoPathOnNonFinitePose) {
   in.pose.x_m = std::nan("");
   EXPECT_EQ(planner.Step(in, &path), PathStatus::kNoPath);
   EXPECT_EQ(path.size, 0);
+  // No valid localization ever: no path; once valid, a later invalid pose stops along the path.
+  PlannerInput none = InputAt(100.0, 0.0, 0.0, 80.0, planner);
+  none.pose.valid = false;
+  EXPECT_EQ(planner.Step(none, &path), PathStatus::kNoPath);
+  PlannerInput ok = InputAt(100.0, 0.0, 0.02, 80.0, planner);
+  EXPECT_NE(planner.Step(ok, &path), PathStatus::kNoPath);
+  ok.now_s = ok.race_control.t_s = 0.04;
+  ok.pose.valid = false;
+  EXPECT_EQ(planner.Step(ok, &path), PathStatus::kLocalizationStale);
+  EXPECT_EQ(path.size, 51);
 }
 
 TEST_F(PlannerTest, RejectsDecelerationsBeyondFriction) {

@@ -1,0 +1,210 @@
+// Closed-loop outcomes on IMS with the paper's baseline: each injected fault must end in its
+// documented safe state (control/supervisor.h) inside the track. Runs are a fraction of a lap.
+#include "sim/closed_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "control/controller_config.h"
+#include "control/supervisor_config.h"
+
+namespace chicane::sim {
+namespace {
+
+class ClosedLoopTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { setup_ = new ClosedLoopSetup(LoadClosedLoopSetup({})); }
+  static void TearDownTestSuite() {
+    delete setup_;
+    setup_ = nullptr;
+  }
+
+  ClosedLoopSummary Run(const std::vector<std::string>& faults, double v_max = 50.0, int laps = 1,
+                        double max_time = 40.0, control::LocalizationLossPolicy policy =
+                                                    control::LocalizationLossPolicy::kControlledStop) {
+    ClosedLoopOptions o;
+    o.laps = laps;
+    o.v_max_mps = v_max;
+    o.max_time_s = max_time;
+    o.supervisor = control::LoadSupervisorOptions(control::DefaultSupervisorFile());
+    o.supervisor.localization_loss = policy;
+    for (const std::string& f : faults) {
+      Fault fault;
+      std::string why;
+      EXPECT_TRUE(ParseFault(f, &fault, &why)) << why;
+      o.faults.push_back(fault);
+    }
+    auto controller = control::LoadController("pp");
+    return RunClosedLoop(*setup_, controller.get(), o, &log_);
+  }
+  /// Rows of the log at or after t.
+  std::vector<LogRow> After(double t) const {
+    std::vector<LogRow> out;
+    for (const LogRow& r : log_)
+      if (r.t_s >= t) out.push_back(r);
+    return out;
+  }
+  static const SafetyEventRecord* Find(const ClosedLoopSummary& s, const std::string& kind) {
+    for (const auto& e : s.safety_events)
+      if (e.kind == kind) return &e;
+    return nullptr;
+  }
+
+  static ClosedLoopSetup* setup_;
+  std::vector<LogRow> log_;
+};
+ClosedLoopSetup* ClosedLoopTest::setup_ = nullptr;
+
+TEST(ClosedLoopFaults, Parse) {
+  Fault f;
+  std::string why;
+  ASSERT_TRUE(ParseFault("localization-loss@12.5", &f, &why));
+  EXPECT_EQ(f.kind, FaultKind::kLocalizationLoss);
+  EXPECT_DOUBLE_EQ(f.t_s, 12.5);
+  EXPECT_TRUE(std::isinf(f.duration_s));
+  ASSERT_TRUE(ParseFault("joystick-override@20+3", &f, &why));
+  EXPECT_DOUBLE_EQ(f.duration_s, 3.0);
+  EXPECT_EQ(ToString(f), "joystick-override@20+3");
+  EXPECT_FALSE(ParseFault("sunburn@3", &f, &why));
+  EXPECT_NE(why.find("unknown kind 'sunburn'"), std::string::npos);
+  EXPECT_FALSE(ParseFault("red-flag@x", &f, &why));
+  EXPECT_FALSE(ParseFault("red-flag", &f, &why));
+  EXPECT_FALSE(ParseFault("red-flag@3+0", &f, &why));
+}
+
+TEST_F(ClosedLoopTest, NominalLapAt50StaysOnTrackWithinThePapersErrors) {
+  const ClosedLoopSummary s = Run({}, 50.0, 1, 120.0);
+  ASSERT_EQ(s.status, "ok") << s.message;
+  ASSERT_EQ(s.laps.size(), 1u);
+  EXPECT_FALSE(s.left_track);
+  EXPECT_TRUE(s.safety_events.empty());
+  // The paper's car: cross-track error within [-1.0, 0.6] m and heading within [-1.5, 2.0] deg at 50 m/s.
+  EXPECT_LT(s.metrics.xte_max_abs_m, 1.0);
+  EXPECT_LT(s.metrics.heading_err_max_abs_rad, 2.0 * M_PI / 180.0);
+  // The lap takes its length at its mean speed.
+  const double length = setup_->raceline.length_m;
+  EXPECT_NEAR(s.laps[0].time_s, length / s.laps[0].metrics.speed_mean_mps, 0.01 * s.laps[0].time_s);
+  // The deadband PID leaves a steady error below v_ref, of the paper's order (2.5 m/s).
+  EXPECT_GT(s.metrics.speed_err_mean_mps, 0.2);
+  EXPECT_LT(s.metrics.speed_err_mean_mps, 3.0);
+  EXPECT_GT(s.controller_steps, 4000);
+}
+
+TEST_F(ClosedLoopTest, LocalizationLossInTurnOneStopsOnTheRacelineByDefault) {
+  const ClosedLoopSummary s = Run({"localization-loss@8"});  // s ~ 390 m: inside turn 1 at 50 m/s
+  EXPECT_EQ(s.status, "stopped") << s.message;
+  EXPECT_EQ(s.final_state, "controlled_shutdown");
+  EXPECT_FALSE(s.left_track);
+  const SafetyEventRecord* e = Find(s, "localization_timeout");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->action, "controlled_stop");
+  EXPECT_EQ(e->to, "coordinated_stop");
+  // Last fix at 7.95 s (20 Hz): the first control step more than 0.2 s later is 8.16 s.
+  EXPECT_NEAR(e->t_s, 8.16, 0.021);
+  ASSERT_NE(Find(s, "standstill"), nullptr);
+  // Decelerating inside the ellipse (2 to 8 m/s^2): from 50 m/s it takes 156 to 625 m.
+  EXPECT_GT(s.stop_distance_m, 50.0 * 50.0 / (2.0 * 8.0) * 0.9);
+  EXPECT_LT(s.stop_distance_m, 50.0 * 50.0 / (2.0 * 2.0));
+  double xte = 0.0;
+  bool dead_reckoned = false;
+  for (const LogRow& r : After(8.2)) {
+    xte = std::max(xte, std::abs(r.cross_track_error_m));
+    dead_reckoned = dead_reckoned || r.dead_reckoned;
+    EXPECT_EQ(r.throttle_cmd_pct, 0.0);
+  }
+  EXPECT_TRUE(dead_reckoned);
+  EXPECT_LT(xte, 1.0);  // the lateral controller kept tracking on dead reckoning
+}
+
+TEST_F(ClosedLoopTest, LocalizationLossPaperPolicyBrakesHardAndHoldsSteering) {
+  const ClosedLoopSummary s = Run({"localization-loss@8"}, 50.0, 1, 40.0,
+                                  control::LocalizationLossPolicy::kBrakeHoldSteering);
+  EXPECT_EQ(s.final_state, "emergency");
+  const SafetyEventRecord* e = Find(s, "localization_timeout");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->action, "brake_hold_steering");
+  const std::vector<LogRow> rows = After(8.17);
+  ASSERT_GT(rows.size(), 10u);
+  for (const LogRow& r : rows) {
+    EXPECT_EQ(r.brake_cmd_kPa, 1800.0);
+    EXPECT_EQ(r.throttle_cmd_pct, 0.0);
+    EXPECT_EQ(r.steer_cmd_rad, rows.front().steer_cmd_rad);
+    EXPECT_EQ(r.supervisor_state, 12);
+  }
+}
+
+TEST_F(ClosedLoopTest, PathStallStopsAlongTheRaceline) {
+  const ClosedLoopSummary s = Run({"path-stall@5"});
+  EXPECT_EQ(s.status, "stopped") << s.message;
+  EXPECT_EQ(s.final_state, "controlled_shutdown");
+  const SafetyEventRecord* e = Find(s, "path_timeout");
+  ASSERT_NE(e, nullptr);
+  EXPECT_NEAR(e->t_s, 5.2, 0.021);  // last path at 4.98 s, stale after 0.2 s
+  bool used_stop_path = false;
+  for (const LogRow& r : After(5.3)) used_stop_path = used_stop_path || r.using_stop_path;
+  EXPECT_TRUE(used_stop_path);
+  EXPECT_FALSE(s.left_track);
+}
+
+TEST_F(ClosedLoopTest, JoystickOverrideOnTheStraightBrakesWithTheOperatorsCommand) {
+  const ClosedLoopSummary s = Run({"joystick-override@1"});  // front straight: the turn starts at s ~ 290 m
+  EXPECT_EQ(s.status, "stopped") << s.message;
+  const SafetyEventRecord* e = Find(s, "joystick_override_on");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->action, "joystick_command");
+  for (const LogRow& r : After(1.0)) {
+    EXPECT_EQ(r.steer_cmd_rad, 0.0);
+    EXPECT_EQ(r.throttle_cmd_pct, 0.0);
+    EXPECT_GE(r.brake_cmd_kPa, 1000.0);
+    EXPECT_EQ(r.joystick_override, 1);
+  }
+  EXPECT_FALSE(s.left_track);
+  EXPECT_LT(log_.back().s_m, 290.0);
+}
+
+TEST_F(ClosedLoopTest, JoystickHeartbeatLossStopsAfterFiveSeconds) {
+  const ClosedLoopSummary s = Run({"joystick-loss@1"});
+  const SafetyEventRecord* e = Find(s, "joystick_timeout");
+  ASSERT_NE(e, nullptr);
+  EXPECT_NEAR(e->t_s, 0.95 + 5.0, 0.03);  // last heartbeat at 0.95 s (20 Hz)
+  EXPECT_EQ(e->action, "controlled_stop");
+  EXPECT_EQ(s.status, "stopped") << s.message;
+  EXPECT_FALSE(s.left_track);
+}
+
+TEST_F(ClosedLoopTest, YellowFlagCapsAt80Mph) {
+  const ClosedLoopSummary s = Run({"yellow-flag@2"}, 50.0, 1, 12.0);
+  const SafetyEventRecord* e = Find(s, "track_flag_yellow");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->to, "caution");
+  EXPECT_EQ(s.final_state, "caution");
+  // (50 - 35.76) / 6 m/s^2 = 2.4 s of ramp; by 10 s the car runs at 80 mph less the PID's error.
+  const LogRow& r = After(10.0).front();
+  EXPECT_LT(r.vx_mps, 35.7632 + 0.5);
+  EXPECT_GT(r.vx_mps, 35.7632 - 3.0);
+  EXPECT_EQ(r.supervisor_state, 8);
+}
+
+TEST_F(ClosedLoopTest, RedFlagStopsPurpleFlagIsAnEmergency) {
+  ClosedLoopSummary s = Run({"red-flag@2"});
+  EXPECT_EQ(s.status, "stopped") << s.message;
+  EXPECT_EQ(s.final_state, "controlled_shutdown");
+  ASSERT_NE(Find(s, "track_flag_red"), nullptr);
+  EXPECT_FALSE(s.left_track);
+  // Purple mirrors the car's emergency shutdown: throttle 0, 1800 kPa, steering held. At 50 m/s
+  // that brake saturates both axles of the model and the car yaws away (docs/notes/issue-4.md), so
+  // only the command and the stop are checked here, not the track limits.
+  s = Run({"purple-flag@2"});
+  EXPECT_EQ(s.final_state, "emergency");
+  ASSERT_NE(Find(s, "vehicle_flag_purple"), nullptr);
+  for (const LogRow& r : After(2.01)) {
+    EXPECT_EQ(r.brake_cmd_kPa, 1800.0);
+    EXPECT_EQ(r.throttle_cmd_pct, 0.0);
+  }
+  EXPECT_LT(std::abs(s.final_speed_mps), 0.5);
+}
+
+}  // namespace
+}  // namespace chicane::sim

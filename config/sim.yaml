@@ -9,6 +9,7 @@ integrator:
   max_steps_per_interval: 20000    # internal steps allowed within one held interval
   max_step_s: 0.0                  # largest internal step; 0 = no limit
   rk4_step_s: 0.005                # rk4 substep; intervals are split into equal substeps not above it
+  erk_table: ARKODE_CASH_KARP_6_4_5  # arkode's Butcher table: fewest right-hand sides on this model (docs/notes/issue-2-sim.md)
 
 dead_time:
   steering_s: 0.04                 # AWSIM: 0.04 s pure delay (plus the model's 3 Hz steering lag)

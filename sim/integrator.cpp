@@ -131,6 +131,11 @@ class ArkodeErkIntegrator final : public SundialsIntegrator {
     Require(ERKStepSetMaxNumSteps(mem_, o.max_steps_per_interval) == ARK_SUCCESS, "ERKStepSetMaxNumSteps");
     if (o.max_step_s > 0.0) Require(ERKStepSetMaxStep(mem_, o.max_step_s) == ARK_SUCCESS, "ERKStepSetMaxStep");
     Require(ERKStepSetErrHandlerFn(mem_, CaptureError, &errors_) == ARK_SUCCESS, "ERKStepSetErrHandlerFn");
+    if (ERKStepSetTableName(mem_, o.erk_table.c_str()) != ARK_SUCCESS) {
+      ERKStepFree(&mem_);
+      throw std::runtime_error("sim::IntegratorOptions: erk_table: '" + o.erk_table +
+                               "' is not an ARKODE explicit Butcher table name");
+    }
   }
   ~ArkodeErkIntegrator() override { ERKStepFree(&mem_); }
   IntegratorType type() const override { return IntegratorType::kArkodeErk; }
@@ -140,7 +145,11 @@ class ArkodeErkIntegrator final : public SundialsIntegrator {
     StepStatus s;
     if (!Prepare(dt_s, u, road, *x, &s)) return s;
     const double t_end = t_s + dt_s;
-    int flag = ERKStepReset(mem_, t_s, y_);
+    // Start from the step size the error controller proposed at the end of the previous interval
+    // instead of estimating one anew after every reset: saves the estimate's right-hand sides;
+    // a step too large for the new input is rejected and shrunk by the same error control.
+    int flag = ERKStepSetInitStep(mem_, next_step_s_ > 0.0 ? std::min(next_step_s_, dt_s) : 0.0);
+    if (flag == ARK_SUCCESS) flag = ERKStepReset(mem_, t_s, y_);
     if (flag == ARK_SUCCESS) flag = ERKStepSetStopTime(mem_, t_end);
     long steps_before = 0;
     ERKStepGetNumSteps(mem_, &steps_before);
@@ -148,13 +157,19 @@ class ArkodeErkIntegrator final : public SundialsIntegrator {
     if (flag == ARK_SUCCESS) flag = ERKStepEvolve(mem_, t_end, y_, &t_reached, ARK_NORMAL);
     long steps_after = 0;
     ERKStepGetNumSteps(mem_, &steps_after);
+    realtype h_next = 0.0;
+    if (ERKStepGetCurrentStep(mem_, &h_next) == ARK_SUCCESS && std::isfinite(h_next) && h_next > 0.0) {
+      next_step_s_ = h_next;
+    }
     stats_.internal_steps += steps_after >= steps_before ? steps_after - steps_before : steps_after;
     const bool ok = flag == ARK_SUCCESS || flag == ARK_TSTOP_RETURN;
+    if (!ok) next_step_s_ = 0.0;  // estimate afresh after a failure
     return Finish(flag, ok, ARK_TOO_MUCH_WORK, x);
   }
 
  private:
   void* mem_ = nullptr;
+  double next_step_s_ = 0.0;  ///< 0 = let ARKODE estimate the first step
 };
 
 class CvodeAdamsIntegrator final : public SundialsIntegrator {
@@ -290,6 +305,7 @@ bool IntegratorOptions::IsValid(std::string* error) const {
     return fail("max_steps_per_interval: outside [10, 1e7]");
   if (!InRange(max_step_s, 0.0, 10.0)) return fail("max_step_s: outside [0, 10]");
   if (!InRange(rk4_step_s, 1e-6, 1.0)) return fail("rk4_step_s: outside [1e-6, 1]");
+  if (erk_table.rfind("ARKODE_", 0) != 0) return fail("erk_table: must name an ARKODE_* explicit table");
   return true;
 }
 

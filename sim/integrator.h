@@ -5,8 +5,9 @@
 // events, so every call advances the state over [t, t + dt] with one fixed models::Input and
 // models::Road; the right-hand side is models::ComputeStateDerivative and nothing else.
 // A one-step method restarts for free at each input change:
-//   - kArkodeErk (default): ARKODE ERKStep, adaptive explicit Runge-Kutta (SUNDIALS' default
-//     4th-order table, Zonneveld 5-3-4 in 6.4), ERKStepReset and a new stop time at every call.
+//   - kArkodeErk (default): ARKODE ERKStep, adaptive explicit Runge-Kutta (Cash-Karp 6(4)5 by
+//     default, see erk_table), ERKStepReset and a new stop time at every call; each interval
+//     starts with the step size the error controller proposed at the end of the previous one.
 //   - kCvodeAdams: CVODE Adams-Moulton with SUNNonlinSol_FixedPoint, CVodeReInit at every call
 //     (its multistep history would otherwise smear the input steps) and a new stop time each
 //     interval (a reached stop time persists in CVODE).
@@ -47,6 +48,10 @@ struct IntegratorOptions {
   /// Substep of kRk4 [s]: each interval is split into ceil(dt / rk4_step_s) equal substeps.
   /// Domain [1e-6, 1].
   double rk4_step_s = 0.005;
+  /// Butcher table of kArkodeErk, by its ARKODE name. Cash-Karp 6(4)5 needed the fewest
+  /// right-hand sides on the AV-24 model at rtol 1e-6 (47.6k per 60 s against 64.5k for
+  /// SUNDIALS' default Zonneveld 5-3-4 and 55k for Dormand-Prince, docs/notes/issue-2-sim.md).
+  std::string erk_table = "ARKODE_CASH_KARP_6_4_5";
 
   /// Checks every field; on failure writes "field: reason" to *error and returns false.
   bool IsValid(std::string* error) const;

@@ -102,7 +102,7 @@ SimConfig LoadSimConfigFromString(const std::string& yaml_text, const std::strin
   PlantOptions& p = c.plant;
   p.min_command_period_s = 1.0 / c.controller_rate_hz;
 
-  const Section integ = top.Sub("integrator", {"type", "rtol", "atol", "max_steps_per_interval", "max_step_s", "rk4_step_s"});
+  const Section integ = top.Sub("integrator", {"type", "rtol", "atol", "max_steps_per_interval", "max_step_s", "rk4_step_s", "erk_table"});
   const std::string type = integ.Text("type");
   if (!ParseIntegratorType(type, &p.integrator.type))
     Fail(origin, integ["type"], integ.Full("type"), "'" + type + "' is not one of arkode, cvode, rk4");
@@ -114,6 +114,9 @@ SimConfig LoadSimConfigFromString(const std::string& yaml_text, const std::strin
   p.integrator.max_steps_per_interval = static_cast<long>(max_steps);
   p.integrator.max_step_s = integ.Number("max_step_s", 0.0, 10.0);
   p.integrator.rk4_step_s = integ.Number("rk4_step_s", 1e-6, 1.0);
+  p.integrator.erk_table = integ.Text("erk_table");
+  if (!p.integrator.IsValid(nullptr))
+    Fail(origin, integ["erk_table"], integ.Full("erk_table"), "must name an ARKODE_* explicit table");
 
   const Section dead = top.Sub("dead_time", {"steering_s", "brake_s"});
   p.steering_dead_time_s = dead.Number("steering_s", 0.0, 1.0);

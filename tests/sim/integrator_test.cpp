@@ -110,33 +110,37 @@ TEST_F(IntegratorTest, ReferenceIsConvergedAndTheManoeuvreIsNotTrivial) {
 
 struct Case {
   IntegratorType type;
+  const char* table;
   double rtol;
   double position_bound_m;
   double vy_bound_mps;
 };
 
 TEST_F(IntegratorTest, EachIntegratorMatchesTheReference) {
-  // Global error bounds over 450 m and 750 restarts. Measured (Debian 12, SUNDIALS 6.4.1):
-  // ARKODE 2.2e-6 m / 1.0e-8 m, CVODE 2.4e-4 m / 5.6e-7 m at rtol = atol = 1e-6 / 1e-9 (the
-  // 4th-order one-step method restarts for free; Adams restarts at order 1 after every ReInit).
-  // The bounds sit about ten times above, so a broken restart or stop time (errors of metres,
-  // REFERENCE.md section 5) fails while a different libm or compiler does not.
+  // Global error bounds over 450 m and 750 restarts. Measured (Debian 12, SUNDIALS 6.4.1) at
+  // rtol = atol = 1e-6 / 1e-9: ARKODE Cash-Karp 6.9e-6 m / 6.9e-8 m, Zonneveld 2.9e-6 m / 9.9e-9 m,
+  // CVODE 2.4e-4 m / 5.6e-7 m (the one-step method restarts for free; Adams restarts at order 1
+  // after every ReInit). The bounds sit several times above, so a broken restart or stop time
+  // (errors of metres, REFERENCE.md section 5) fails while a different libm or compiler does not.
   const Case cases[] = {
-      {IntegratorType::kArkodeErk, 1e-6, 2e-5, 5e-5},
-      {IntegratorType::kArkodeErk, 1e-9, 1e-7, 1e-8},
-      {IntegratorType::kCvodeAdams, 1e-6, 2.5e-3, 5e-4},
-      {IntegratorType::kCvodeAdams, 1e-9, 6e-6, 5e-7},
+      {IntegratorType::kArkodeErk, "ARKODE_CASH_KARP_6_4_5", 1e-6, 3e-5, 2e-5},
+      {IntegratorType::kArkodeErk, "ARKODE_CASH_KARP_6_4_5", 1e-9, 4e-7, 2e-8},
+      {IntegratorType::kArkodeErk, "ARKODE_ZONNEVELD_5_3_4", 1e-6, 2e-5, 5e-5},
+      {IntegratorType::kArkodeErk, "ARKODE_ZONNEVELD_5_3_4", 1e-9, 1e-7, 1e-8},
+      {IntegratorType::kCvodeAdams, "", 1e-6, 2.5e-3, 5e-4},
+      {IntegratorType::kCvodeAdams, "", 1e-9, 6e-6, 5e-7},
   };
   for (const Case& c : cases) {
     IntegratorOptions o;
     o.type = c.type;
+    if (c.table[0] != '\0') o.erk_table = c.table;
     o.rtol = c.rtol;
     o.atol = c.rtol;
     const auto run = RunManoeuvre(*params_, o);
     const double ep = MaxPositionError(run, *reference_);
     const double evy = MaxError(run, *reference_, models::kVy);
     char key[96], value[64];
-    std::snprintf(key, sizeof(key), "%s_rtol_%g_position_error_m", ToString(c.type), c.rtol);
+    std::snprintf(key, sizeof(key), "%s%s_rtol_%g_position_error_m", ToString(c.type), c.table, c.rtol);
     std::snprintf(value, sizeof(value), "%.3g (vy %.3g m/s)", ep, evy);
     RecordProperty(key, value);
     EXPECT_LT(ep, c.position_bound_m) << ToString(c.type) << " rtol " << c.rtol;
@@ -175,6 +179,9 @@ TEST(IntegratorOptionsTest, ValidationNamesTheField) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("rk4_step_s"), std::string::npos);
   const auto p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  EXPECT_THROW(MakeIntegrator(p, o), std::runtime_error);
+  o = IntegratorOptions{};
+  o.erk_table = "ARKODE_NO_SUCH_TABLE";
   EXPECT_THROW(MakeIntegrator(p, o), std::runtime_error);
 }
 

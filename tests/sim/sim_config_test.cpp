@@ -1,6 +1,7 @@
 // config/sim.yaml loader: the shipped file loads; bad files fail naming file, line and key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -49,12 +50,14 @@ TEST(SimConfigTest, ShippedFileLoadsWithTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(c.plant.engine_sensor.speed_sigma_rpm, d.engine_sensor.speed_sigma_rpm);
   EXPECT_EQ(c.plant.seed, d.seed);
   EXPECT_DOUBLE_EQ(c.plant.integrator.rtol, d.integrator.rtol);
+  EXPECT_EQ(c.plant.integrator.erk_table, d.integrator.erk_table);
 }
 
 TEST(SimConfigTest, ErrorsNameFileLineAndKey) {
   const std::string text = DefaultText();
   std::string e = ErrorOf(Replace(text, "  brake_s: 0.04", "  brake_s: -1"));
-  EXPECT_NE(e.find("test.yaml:15:"), std::string::npos) << e;  // the brake_s line
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(text.find("  brake_s:")), '\n');
+  EXPECT_NE(e.find("test.yaml:" + std::to_string(line) + ":"), std::string::npos) << e;  // the brake_s line
   EXPECT_NE(e.find("dead_time.brake_s"), std::string::npos) << e;
   e = ErrorOf(Replace(text, "  imu:\n", "  imu:\n    bogus_hz: 3\n"));
   EXPECT_NE(e.find("sensors.imu.bogus_hz"), std::string::npos) << e;

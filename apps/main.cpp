@@ -10,6 +10,7 @@
 #include "apps/maneuver_command.h"
 #include "apps/can_command.h"
 #include "apps/sim_command.h"
+#include "apps/identify_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"chicane: model-based control research platform for the IAC AV-24"};
@@ -120,6 +121,27 @@ int main(int argc, char** argv) {
   simc->add_option("--brake-dead-time", sim_opts.brake_dead_time_s, "Brake dead time [s] (default: sim file)");
   simc->add_flag("!--no-noise", sim_opts.noise, "Switch all sensor noise off");
   simc->callback([&] { exit_code = chicane::apps::RunSimCommand(sim_opts, std::cout); });
+
+  chicane::apps::IdentifyCommandOptions ident;
+  auto* idc = app.add_subcommand(
+      "identify",
+      "Identify the axle cornering stiffnesses and Pacejka curves from a log. Writes DIR/report.json,\n"
+      "DIR/identified.yaml (a complete vehicle file for --vehicle) and DIR/samples.csv");
+  idc->add_option("log", ident.log_file, "Log CSV (the chicane schema, or any CSV with --map)")->required();
+  idc->add_option("--map", ident.map_file, "Column map YAML (config/log_maps/); default: the chicane log schema");
+  idc->add_option("--vehicle", ident.vehicle_file, "Prior vehicle file (default config/av24.yaml)");
+  idc->add_option("--out", ident.out_dir, "Output directory")->required();
+  idc->add_option("--truth-vehicle", ident.truth_vehicle_file, "Vehicle the log was made with (simulated logs): truth comparison");
+  idc->add_option("--steering-source", ident.steering_source, "measured | command (default: as in the map)");
+  idc->add_option("--rate-hz", ident.sample_rate_hz, "Resampling rate [Hz] (0 = the log's own rate)")->capture_default_str();
+  idc->add_option("--cutoff-hz", ident.cutoff_hz, "Zero-phase low-pass cut-off [Hz]")->capture_default_str();
+  idc->add_option("--min-speed", ident.min_speed_mps, "Samples slower than this are not used [m/s]")->capture_default_str();
+  idc->add_option("--holdout", ident.holdout_fraction, "Last fraction of the log held out for validation")->capture_default_str();
+  idc->add_option("--max-delay", ident.max_delay_s, "Steering delay search range [s]")->capture_default_str();
+  idc->add_option("--delay", ident.fixed_delay_s, "Fixed steering delay with --no-delay-estimation [s]")->capture_default_str();
+  idc->add_flag("--no-delay-estimation", ident.no_delay_estimation, "Do not estimate the steering delay");
+  idc->add_flag("--plot", ident.plot, "Also draw the figures (experiments/plot_identification.py, system python3)");
+  idc->callback([&] { exit_code = chicane::apps::RunIdentifyCommand(ident, std::cout); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -81,8 +81,10 @@ bool ConditioningOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!(sample_rate_hz >= 10.0 && sample_rate_hz <= 10000.0)) return fail("sample_rate_hz: must be in [10, 10000]");
-  if (!(cutoff_hz > 0.0 && cutoff_hz <= 0.4 * sample_rate_hz)) return fail("cutoff_hz: must be in (0, 0.4 * sample_rate_hz]");
+  if (!(sample_rate_hz == 0.0 || (sample_rate_hz >= 10.0 && sample_rate_hz <= 10000.0)))
+    return fail("sample_rate_hz: must be 0 (the log's rate) or in [10, 10000]");
+  if (!(cutoff_hz > 0.0 && (sample_rate_hz == 0.0 || cutoff_hz <= 0.4 * sample_rate_hz)))
+    return fail("cutoff_hz: must be in (0, 0.4 * sample_rate_hz]");
   if (!(edge_trim_s >= 0.0 && edge_trim_s <= 10.0)) return fail("edge_trim_s: must be in [0, 10]");
   if (!(min_segment_s >= 0.1 && min_segment_s <= 100.0)) return fail("min_segment_s: must be in [0.1, 100]");
   return true;
@@ -194,10 +196,24 @@ double EstimateDelay(const std::vector<std::vector<double>>& cause, const std::v
   return (static_cast<double>(best) - max_lag + frac) * dt_s;
 }
 
-ConditionedLog ConditionLog(const LogData& log, const ConditioningOptions& o) {
+ConditionedLog ConditionLog(const LogData& log, const ConditioningOptions& options) {
   std::string err;
-  if (!o.IsValid(&err)) throw std::runtime_error("ConditioningOptions: " + err);
+  if (!options.IsValid(&err)) throw std::runtime_error("ConditioningOptions: " + err);
+  ConditioningOptions o = options;
+  if (o.sample_rate_hz == 0.0) {
+    std::vector<double> dts;
+    dts.reserve(log.size());
+    for (std::size_t i = 1; i < log.size(); ++i) dts.push_back(log.t_s[i] - log.t_s[i - 1]);
+    const auto mid = dts.begin() + static_cast<std::ptrdiff_t>(dts.size() / 2);
+    std::nth_element(dts.begin(), mid, dts.end());
+    o.sample_rate_hz = std::clamp(std::round(1.0 / *mid), 10.0, 10000.0);
+    if (!(o.cutoff_hz <= 0.4 * o.sample_rate_hz)) {
+      throw std::runtime_error(log.source + ": the log's rate " + std::to_string(o.sample_rate_hz) +
+                               " Hz is too low for the cut-off " + std::to_string(o.cutoff_hz) + " Hz");
+    }
+  }
   ConditionedLog out;
+  out.sample_rate_hz = o.sample_rate_hz;
   const double dt = 1.0 / o.sample_rate_hz;
   const auto trim = static_cast<std::size_t>(std::lround(o.edge_trim_s / dt));
 

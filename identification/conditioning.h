@@ -15,8 +15,9 @@ namespace chicane::identification {
 
 struct ConditioningOptions {
   /// Common rate every signal is resampled to (linear interpolation inside each segment) [Hz].
-  /// Domain [10, 10000].
-  double sample_rate_hz = 100.0;
+  /// Domain 0 or [10, 10000]; 0 = the log's own median rate (no up-sampling: interpolated samples
+  /// would make the noise estimate, which assumes white noise at this rate, wrong).
+  double sample_rate_hz = 0.0;
   /// Cut-off of the 2nd-order Butterworth low-pass, applied forward and backward (-6 dB there,
   /// zero phase) [Hz]. Domain (0, 0.4 * sample_rate_hz]. The same filter is applied to every
   /// signal so that linear relations between them are kept.
@@ -47,6 +48,7 @@ struct NoiseEstimate {
 
 struct ConditionedLog {
   std::vector<UniformSegment> segments;
+  double sample_rate_hz = 0.0;  ///< the rate used
   NoiseEstimate noise;
   std::vector<LogIssue> issues;  ///< segments dropped as too short
   std::size_t size() const;

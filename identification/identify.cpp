@@ -306,6 +306,7 @@ IdentificationResult Identify(const LogData& log, const models::VehicleParams& p
   const ConditionedLog c = ConditionLog(log, o.conditioning);
   res.issues.insert(res.issues.end(), c.issues.begin(), c.issues.end());
   res.noise = c.noise;
+  res.sample_rate_hz = c.sample_rate_hz;
   res.samples_conditioned = c.size();
   res.segments = c.segments.size();
   const double dt = c.segments.front().dt_s;

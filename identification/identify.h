@@ -91,6 +91,7 @@ struct IdentificationResult {
   std::size_t samples_usable = 0, samples_training = 0, samples_holdout = 0;
   std::size_t dropped_low_speed = 0, dropped_braking = 0;
   NoiseEstimate noise;
+  double sample_rate_hz = 0.0;  ///< the rate the log was conditioned at
   double delay_s = 0.0, delay_first_pass_s = 0.0, delay_correlation = 0.0;
   bool delay_estimated = false;
   SteeringSource steering_source = SteeringSource::kMeasured;

@@ -157,6 +157,10 @@ ColumnMap NativeColumnMap() {
   m.brake_front = MakeSpec("brake_front_kPa", "pressure", "kPa");
   m.brake_rear = MakeSpec("brake_rear_kPa", "pressure", "kPa");
   m.gear = MakeSpec("gear", "count", "count");
+  m.bank = MakeSpec("bank_rad", "angle", "rad");
+  for (ColumnSpec* c : {&m.ax, &m.steer_command, &m.throttle, &m.brake_front, &m.brake_rear, &m.gear, &m.bank}) {
+    c->required_in_file = false;
+  }
   return m;
 }
 
@@ -312,6 +316,11 @@ LogData ReadLogCsvFromString(const std::string& text, const std::string& origin,
       return;
     }
     const auto it = header.find(spec.column);
+    if (it == header.end() && !required && !spec.required_in_file) {
+      log.issues.push_back({"assumption", std::string("optional column '") + spec.column + "' (signal " + what +
+                                              ") not in the log: not used", 0});
+      return;
+    }
     if (it == header.end()) {
       throw std::runtime_error(origin + ":1: column '" + spec.column + "' (signal " + what + ", map " +
                                map.source_file + ") not found in the header");
@@ -451,16 +460,16 @@ LogData ReadLogCsvFromString(const std::string& text, const std::string& origin,
       << "(rigid body, planar motion)";
     log.issues.push_back({"assumption", s.str(), 0});
   }
-  if (!map.ax.mapped()) {
+  if (log.ax_mps2.empty()) {
     log.issues.push_back({"assumption", "no ax column: longitudinal load transfer taken as zero", 0});
   }
-  if (!map.bank.mapped() && map.ay_kind == LateralAccelerationKind::kKinematic) {
+  if (log.bank_rad.empty() && map.ay_kind == LateralAccelerationKind::kKinematic) {
     std::ostringstream s;
     s << "ay is kinematic (vy' + vx r); gravity on the bank removed with a constant bank of " << map.bank_rad
       << " rad";
     log.issues.push_back({"assumption", s.str(), 0});
   }
-  if (!map.bank.mapped()) log.bank_rad.assign(log.size(), map.bank_rad);
+  if (log.bank_rad.empty()) log.bank_rad.assign(log.size(), map.bank_rad);
   return log;
 }
 

@@ -24,6 +24,9 @@ struct ColumnSpec {
   std::string unit;    ///< as written in the map (for messages and the report)
   double scale = 1.0;
   double offset = 0.0;
+  /// False for the optional signals of the native schema: a missing column is then skipped (and
+  /// reported as an assumption) instead of being an error. Columns named in a map file must exist.
+  bool required_in_file = true;
   bool mapped() const { return !column.empty(); }
 };
 

@@ -81,7 +81,7 @@ nlohmann::json ReportToJson(const IdentificationResult& r, const IdentifyOptions
                {"dropped_braking", r.dropped_braking},
                {"holdout_starts_at_s", r.t_split_s},
                {"dropped_and_assumed", issues}};
-  j["conditioning"] = {{"sample_rate_hz", o.conditioning.sample_rate_hz},
+  j["conditioning"] = {{"sample_rate_hz", r.sample_rate_hz},
                        {"cutoff_hz", o.conditioning.cutoff_hz},
                        {"filter", "2nd-order Butterworth forward and backward (zero phase)"},
                        {"noise_std_filtered",

@@ -1,0 +1,118 @@
+#include "apps/identify_command.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <stdexcept>
+
+#include "identification/identify.h"
+#include "identification/log_reader.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::apps {
+
+namespace {
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+  f << text;
+  if (!f) throw std::runtime_error(path.string() + ": write failed");
+}
+
+/// Axle samples for the plots, at most max_rows rows (evenly decimated).
+void WriteSamples(const identification::IdentificationResult& r, const std::filesystem::path& path,
+                  std::size_t max_rows) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+  const auto& a = r.samples;
+  f << "t_s,vx_mps,ax_mps2,ay_mps2,alpha_front_rad,force_front_N,load_front_N,alpha_rear_rad,force_rear_N,"
+       "load_rear_N,usable,training\n";
+  const std::size_t step = std::max<std::size_t>(1, a.size() / max_rows);
+  f << std::setprecision(9);
+  for (std::size_t i = 0; i < a.size(); i += step) {
+    f << a.t_s[i] << ',' << a.vx_mps[i] << ',' << a.ax_mps2[i] << ',' << a.ay_mps2[i] << ',' << a.alpha_front_rad[i]
+      << ',' << a.force_front_N[i] << ',' << a.load_front_N[i] << ',' << a.alpha_rear_rad[i] << ','
+      << a.force_rear_N[i] << ',' << a.load_rear_N[i] << ',' << int(a.usable[i]) << ',' << int(r.training_mask[i])
+      << '\n';
+  }
+  if (!f) throw std::runtime_error(path.string() + ": write failed");
+}
+
+}  // namespace
+
+int RunIdentifyCommand(const IdentifyCommandOptions& o, std::ostream& out) {
+  if (o.log_file.empty()) throw std::runtime_error("identify: a LOG file is required");
+  if (o.out_dir.empty()) throw std::runtime_error("identify: --out DIR is required");
+  identification::ColumnMap map =
+      o.map_file.empty() ? identification::NativeColumnMap() : identification::LoadColumnMap(o.map_file);
+  if (o.steering_source == "command") {
+    map.steering_source = identification::SteeringSource::kCommand;
+  } else if (o.steering_source == "measured") {
+    map.steering_source = identification::SteeringSource::kMeasured;
+  } else if (!o.steering_source.empty()) {
+    throw std::runtime_error("identify: --steering-source must be measured or command, not '" + o.steering_source + "'");
+  }
+  const models::VehicleParams prior =
+      models::LoadVehicleParams(o.vehicle_file.empty() ? models::DefaultVehicleFile() : o.vehicle_file);
+  models::VehicleParams truth;
+  const bool have_truth = !o.truth_vehicle_file.empty();
+  if (have_truth) truth = models::LoadVehicleParams(o.truth_vehicle_file);
+
+  identification::IdentifyOptions io;
+  io.conditioning.sample_rate_hz = o.sample_rate_hz;
+  io.conditioning.cutoff_hz = o.cutoff_hz;
+  io.samples.min_speed_mps = o.min_speed_mps;
+  io.holdout_fraction = o.holdout_fraction;
+  io.max_delay_s = o.max_delay_s;
+  io.estimate_delay = !o.no_delay_estimation;
+  io.fixed_delay_s = o.fixed_delay_s;
+  std::string err;
+  if (!io.IsValid(&err)) throw std::runtime_error("identify: " + err);
+
+  const identification::LogData log = identification::ReadLogCsv(o.log_file, map);
+  const identification::IdentificationResult r = identification::Identify(log, prior, io, have_truth ? &truth : nullptr);
+
+  const std::filesystem::path dir(o.out_dir);
+  std::filesystem::create_directories(dir);
+  nlohmann::json j = identification::ReportToJson(r, io);
+  j["inputs"] = {{"log", o.log_file},
+                 {"map", o.map_file.empty() ? std::string("<native chicane schema>") : o.map_file},
+                 {"vehicle", prior.source_file},
+                 {"truth_vehicle", have_truth ? truth.source_file : std::string()}};
+  WriteText(dir / "report.json", j.dump(2) + "\n");
+  WriteText(dir / "identified.yaml", "# Identified by `chicane identify` from " + o.log_file + " (prior: " +
+                                         prior.source_file + "). Tyres: " + r.tyre_written + "\n" +
+                                         models::VehicleParamsToYaml(r.identified));
+  WriteSamples(r, dir / "samples.csv", 50000);
+
+  out << "chicane identify: " << (r.ok ? "ok" : "FAILED: " + r.message) << "\n";
+  out << std::setprecision(6);
+  for (const auto* a : {&r.front, &r.rear}) {
+    out << "  " << a->axle << ": cornering stiffness " << a->linear.stiffness_N_per_rad << " N/rad (95 % ["
+        << a->linear.ci95_low << ", " << a->linear.ci95_high << "]) at " << a->linear.load_N << " N";
+    if (a->truth_stiffness_N_per_rad) {
+      out << ", truth " << *a->truth_stiffness_N_per_rad << " ("
+          << 100.0 * (a->linear.stiffness_N_per_rad / *a->truth_stiffness_N_per_rad - 1.0) << " %)";
+    }
+    out << "; Pacejka " << (a->pacejka.identifiable ? "identifiable" : "not identifiable") << "\n";
+  }
+  out << "  steering delay " << r.delay_s << " s; validation yaw-rate RMSE prior "
+      << r.validation.yaw_rate_rmse_prior_radps << " identified " << r.validation.yaw_rate_rmse_identified_radps
+      << " rad/s\n";
+  for (const auto& w : r.warnings) out << "  warning: " << w << "\n";
+  out << "  wrote " << (dir / "report.json").string() << ", " << (dir / "identified.yaml").string() << ", "
+      << (dir / "samples.csv").string() << "\n";
+
+  if (o.plot) {
+    const std::string script = models::SourceDir() + "/experiments/plot_identification.py";
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0) throw std::runtime_error("identify: plotting failed (" + cmd + ")");
+  }
+  return r.ok ? 0 : 2;
+}
+
+}  // namespace chicane::apps

@@ -1,0 +1,35 @@
+#pragma once
+// `chicane identify LOG --map FILE --vehicle FILE --out DIR`: cornering stiffness and Pacejka
+// curves per axle from a log (identification/identify.h). Writes DIR/report.json,
+// DIR/identified.yaml (a complete vehicle file) and DIR/samples.csv (axle forces and slip angles
+// for the plots); with --plot also the figures (experiments/plot_identification.py). CLI parsing
+// lives in main.cpp; this is the work.
+
+#include <iosfwd>
+#include <string>
+
+namespace chicane::apps {
+
+struct IdentifyCommandOptions {
+  std::string log_file;
+  std::string map_file;            ///< "" = the native chicane log schema
+  std::string vehicle_file;        ///< prior; "" = models::DefaultVehicleFile()
+  std::string out_dir;
+  std::string truth_vehicle_file;  ///< the vehicle the log was made with, if known (simulated logs)
+  std::string steering_source;     ///< "" = as in the map; "measured" | "command"
+  double sample_rate_hz = 0.0;   ///< 0 = the log's own rate
+  double cutoff_hz = 5.0;
+  double min_speed_mps = 10.0;
+  double holdout_fraction = 0.3;
+  double max_delay_s = 0.25;
+  double fixed_delay_s = 0.0;
+  bool no_delay_estimation = false;
+  bool plot = false;
+};
+
+/// Runs the identification and writes the files; prints a short summary to `out`. Returns 0 when
+/// both axle stiffnesses were identified, 2 otherwise (the report says why). Throws
+/// std::runtime_error for bad options, unreadable or unusable input.
+int RunIdentifyCommand(const IdentifyCommandOptions& options, std::ostream& out);
+
+}  // namespace chicane::apps

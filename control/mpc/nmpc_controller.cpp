@@ -110,19 +110,22 @@ InputVector<double> NmpcController::LastSent(const NmpcMeasurement& m) const noe
 
 PathState<double> NmpcController::PredictOverDelay(const NmpcMeasurement& m, const PathReference& ref,
                                                    int gear) const noexcept {
-  PathState<double> z = ToPathState(m);
+  return Predict(ToPathState(m), m.t_s, m.t_s + opt_.actuator_delay_s, ref, gear);
+}
+
+PathState<double> NmpcController::Predict(const PathState<double>& z_from, double t_from, double t_to,
+                                          const PathReference& ref, int gear) const noexcept {
+  PathState<double> z = z_from;
+  if (!(t_to > t_from)) return z;
   const double d = opt_.actuator_delay_s;
-  if (d <= 0.0) return z;
   ModelContext ctx = problem_.context();
   ctx.ref = &ref;
   ctx.gear = gear;
   const double h_max = opt_.interval_s / opt_.substeps_per_interval;
-  const double t0 = m.t_s;
-  const double t1 = t0 + d;
   // The plant's input at time tau is the newest command sent at or before tau - d.
   auto active = [&](double tau, double* next_change) {
-    InputVector<double> u{m.steer_rad, m.throttle_pct, m.brake_front_kPa};
-    *next_change = t1;
+    InputVector<double> u{z_from[models::kSteer], z_from[models::kThrottle], z_from[models::kBrakeFront]};
+    *next_change = t_to;
     for (int i = 0; i < history_size_; ++i) {
       const int idx = (history_head_ - i + kHistory) % kHistory;
       const Sent& e = history_[static_cast<std::size_t>(idx)];
@@ -134,12 +137,11 @@ PathState<double> NmpcController::PredictOverDelay(const NmpcMeasurement& m, con
     }
     return u;
   };
-  double tau = t0;
-  while (tau < t1 - 1e-9) {
-    double next = t1;
+  double tau = t_from;
+  while (tau < t_to - 1e-9) {
+    double next = t_to;
     const InputVector<double> u = active(tau, &next);
-    next = std::clamp(next, tau, t1);
-    if (next <= tau + 1e-9) next = t1;
+    if (next <= tau + 1e-9 || next > t_to) next = t_to;
     const double len = next - tau;
     const int steps = std::max(1, static_cast<int>(std::ceil(len / h_max - 1e-9)));
     PathState<double> z1;

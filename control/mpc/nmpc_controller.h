@@ -99,6 +99,11 @@ class NmpcController {
 
   /// The state at m.t_s + actuator_delay_s predicted with the model and the commands in flight.
   PathState<double> PredictOverDelay(const NmpcMeasurement& m, const PathReference& ref, int gear) const noexcept;
+  /// Path state z at t_from predicted to t_to with the model, the plant receiving at time tau the
+  /// newest recorded command sent at or before tau - actuator_delay_s (before any record: the
+  /// actuator states of z, held).
+  PathState<double> Predict(const PathState<double>& z, double t_from, double t_to, const PathReference& ref,
+                            int gear) const noexcept;
 
  private:
   static constexpr int kHistory = 32;

@@ -151,6 +151,14 @@ NmpcOptions DeterministicOptions() {
   return o;
 }
 
+/// The convergence runs use a 1.25 s horizon (25 intervals) to keep the suite fast; everything
+/// else is the default (the default 40 intervals run in the failure tests and the benchmark).
+NmpcOptions ConvergenceOptions() {
+  NmpcOptions o = DeterministicOptions();
+  o.horizon_steps = 25;
+  return o;
+}
+
 class NmpcClosedLoopTest : public ::testing::Test {
  protected:
   models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
@@ -159,10 +167,10 @@ class NmpcClosedLoopTest : public ::testing::Test {
 TEST_F(NmpcClosedLoopTest, StraightAt50mpsConvergesFromOneMetreOffset) {
   SyntheticPath path;
   path.v_ref_mps = 50.0;
-  ClosedLoop loop(p, path, DeterministicOptions());
+  ClosedLoop loop(p, path, ConvergenceOptions());
   loop.Start(1.0);
   ASSERT_EQ(loop.Prepare().code, StatusCode::kOk);
-  const LoopResult r = loop.Run(4.0);
+  const LoopResult r = loop.Run(3.0);
   EXPECT_EQ(r.failed, 0);
   EXPECT_LT(r.max_abs_n_last_s_m, 0.05);
   EXPECT_LT(r.max_speed_error_last_s_mps, 0.3);
@@ -173,10 +181,10 @@ TEST_F(NmpcClosedLoopTest, Circle400mAt50mpsConvergesFromOneMetreOffset) {
   SyntheticPath path;
   path.radius_m = 400.0;
   path.v_ref_mps = 50.0;
-  ClosedLoop loop(p, path, DeterministicOptions());
+  ClosedLoop loop(p, path, ConvergenceOptions());
   loop.Start(-1.0);
   ASSERT_EQ(loop.Prepare().code, StatusCode::kOk);
-  const LoopResult r = loop.Run(4.0);
+  const LoopResult r = loop.Run(3.0);
   EXPECT_EQ(r.failed, 0);
   EXPECT_LT(r.max_abs_n_last_s_m, 0.05);
   EXPECT_LT(r.max_speed_error_last_s_mps, 0.3);

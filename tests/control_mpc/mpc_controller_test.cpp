@@ -1,0 +1,106 @@
+// MpcController behind the common Controller interface: the baseline drives below the engage
+// speed and in the cycle of the cold solve; the MPC drives afterwards; a forced solver failure
+// falls back to the baseline's command in the same cycle.
+
+#include <gtest/gtest.h>
+
+#include "control/baseline_controller.h"
+#include "control/mpc/mpc_controller.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::control::mpc {
+namespace {
+
+planning::LocalPath StraightPath(double offset_m, double v_ref_mps) {
+  planning::LocalPath path;
+  path.size = 100;
+  for (int i = 0; i < path.size; ++i) {
+    auto& q = path.points[static_cast<std::size_t>(i)];
+    q.x_m = -2.0 + 2.0 * i;
+    q.y_m = -offset_m;  // the car is offset_m left of the path
+    q.s_m = 500.0 + 2.0 * i;
+    q.v_ref_mps = v_ref_mps;
+    q.t_s = q.x_m / v_ref_mps;
+    q.x_world_m = q.x_m;
+    q.y_world_m = q.y_m;
+  }
+  path.cross_track_error_m = offset_m;
+  path.s_m = 502.0;
+  path.status = planning::PathStatus::kOk;
+  return path;
+}
+
+estimation::StateEstimate Estimate(double t_s, double vx_mps) {
+  estimation::StateEstimate e;
+  e.t_s = t_s;
+  e.vx_mps = vx_mps;
+  e.gear = 6;
+  e.engine_speed_rpm = vx_mps / 0.3099 * 60.0 / (2.0 * M_PI) * 0.8889 * 3.0;
+  e.valid = true;
+  return e;
+}
+
+class MpcControllerTest : public ::testing::Test {
+ protected:
+  models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  BaselineControllerOptions base_opt;
+};
+
+TEST_F(MpcControllerTest, BaselineDrivesBelowEngageSpeedAndDuringTheColdSolve) {
+  BaselineController baseline(base_opt), twin(base_opt);
+  MpcControllerOptions o;
+  o.nmpc.max_solve_time_s = 0.0;
+  MpcController mpc(p, o, &baseline);
+  EXPECT_STREQ(mpc.name(), "mpc");
+  const planning::LocalPath path = StraightPath(0.5, 10.0);
+  Command cmd, twin_cmd;
+  const Status slow = mpc.Step(Estimate(0.0, 10.0), path, 0.0, &cmd);
+  twin.Step(Estimate(0.0, 10.0), path, 0.0, &twin_cmd);
+  EXPECT_EQ(slow.code, StatusCode::kFallback);
+  EXPECT_FALSE(mpc.diagnostics().mpc_drove);
+  EXPECT_EQ(cmd.steer_rad, twin_cmd.steer_rad);
+  EXPECT_EQ(cmd.throttle_pct, twin_cmd.throttle_pct);
+
+  const planning::LocalPath fast = StraightPath(0.5, 50.0);
+  const Status first = mpc.Step(Estimate(0.02, 50.0), fast, 0.02, &cmd);
+  EXPECT_EQ(first.code, StatusCode::kFallback);
+  EXPECT_TRUE(mpc.diagnostics().prepared_this_cycle);
+  EXPECT_TRUE(mpc.nmpc().prepared());
+  twin.Step(Estimate(0.02, 50.0), fast, 0.02, &twin_cmd);
+  const Status second = mpc.Step(Estimate(0.04, 50.0), fast, 0.04, &cmd);
+  twin.Step(Estimate(0.04, 50.0), fast, 0.04, &twin_cmd);
+  EXPECT_TRUE(second.code == StatusCode::kOk || second.code == StatusCode::kDegraded) << second.reason;
+  EXPECT_TRUE(mpc.diagnostics().mpc_drove);
+  EXPECT_EQ(cmd.gear, twin_cmd.gear);  // the same RPM rule picks the gear
+  EXPECT_LT(cmd.steer_rad, 0.0);  // 0.5 m left of the path: steer right
+}
+
+TEST_F(MpcControllerTest, ForcedSolverFailureFallsBackInTheSameCycle) {
+  BaselineController baseline(base_opt), twin(base_opt);
+  MpcControllerOptions o;
+  o.nmpc.max_solve_time_s = 0.0;
+  o.nmpc.max_iterations = 0;  // warm solves return their start point
+  o.nmpc.max_consecutive_failures = 2;
+  MpcController mpc(p, o, &baseline);
+  Command cmd, twin_cmd;
+  double t = 0.0;
+  // The cold solve (its own iteration cap is not zero); the baseline drives this cycle.
+  EXPECT_EQ(mpc.Step(Estimate(t, 50.0), StraightPath(0.0, 50.0), t, &cmd).code, StatusCode::kFallback);
+  twin.Step(Estimate(t, 50.0), StraightPath(0.0, 50.0), t, &twin_cmd);
+  ASSERT_TRUE(mpc.nmpc().prepared());
+  t += 0.02;
+  // The offset jumps by 2 m: the shifted start violates the dynamics and the capped solve fails.
+  for (int i = 0; i < 2; ++i, t += 0.02) {
+    const planning::LocalPath jumped = StraightPath(2.0, 50.0);
+    const Status st = mpc.Step(Estimate(t, 50.0), jumped, t, &cmd);
+    twin.Step(Estimate(t, 50.0), jumped, t, &twin_cmd);
+    EXPECT_FALSE(mpc.diagnostics().mpc_drove);
+    EXPECT_EQ(mpc.diagnostics().mpc_status.code, StatusCode::kFailed);
+    EXPECT_EQ(cmd.steer_rad, twin_cmd.steer_rad);  // the baseline's command, this same cycle
+    EXPECT_EQ(cmd.brake_front_kPa, twin_cmd.brake_front_kPa);
+    EXPECT_EQ(st.code, i == 0 ? StatusCode::kFallback : StatusCode::kStopRequested);
+  }
+}
+
+}  // namespace
+}  // namespace chicane::control::mpc

@@ -1,5 +1,5 @@
 chicane_test(identification_test
-  SOURCES identify_sim_test.cpp
+  SOURCES log_reader_test.cpp conditioning_fits_test.cpp identify_sim_test.cpp
   DEPS chicane_identification chicane_sim)
 
 # The same many-seed checks over 100 seeds (about a minute): ctest -L slow.

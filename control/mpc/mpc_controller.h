@@ -24,6 +24,9 @@ namespace chicane::control::mpc {
 
 struct MpcControllerOptions {
   std::string name = "mpc";  ///< shown in logs and summaries
+  /// Controller file or name (config/controllers/) of the fallback that drives below the engage
+  /// speed and when a solve fails; resolved by whoever builds the controller from a file.
+  std::string fallback = "pp";
   NmpcOptions nmpc;
   GearShiftOptions gears;
   /// Drivable width left/right of the raceline until LocalPath carries track bounds [m].

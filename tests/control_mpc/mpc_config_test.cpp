@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "control/mpc/mpc_config.h"
+#include "models/vehicle_params.h"
+
+namespace chicane::control::mpc {
+namespace {
+
+TEST(MpcConfigTest, ShippedFileHoldsTheDocumentedDefaults) {
+  const MpcControllerOptions o = LoadMpcControllerOptions(models::SourceDir() + "/config/controllers/mpc.yaml");
+  const MpcControllerOptions d;
+  EXPECT_EQ(o.name, "mpc");
+  EXPECT_EQ(o.fallback, "pp");
+  EXPECT_EQ(MpcControllerOptionsToYaml(o), MpcControllerOptionsToYaml(d));
+}
+
+TEST(MpcConfigTest, RoundTripReproducesEveryField) {
+  MpcControllerOptions o;
+  o.name = "mpc_short";
+  o.nmpc.horizon_steps = 17;
+  o.nmpc.lateral_tolerance_m = 0.125;
+  o.nmpc.max_solve_time_s = 0.0;
+  o.gears.shift_interval_s = 0.3;
+  o.track_width_left_m = 4.5;
+  const std::string yaml = MpcControllerOptionsToYaml(o);
+  const MpcControllerOptions back = MpcControllerOptionsFromString(yaml, "roundtrip");
+  EXPECT_EQ(back.nmpc.horizon_steps, 17);
+  EXPECT_EQ(back.nmpc.lateral_tolerance_m, 0.125);
+  EXPECT_EQ(back.track_width_left_m, 4.5);
+  EXPECT_EQ(MpcControllerOptionsToYaml(back), yaml);
+}
+
+TEST(MpcConfigTest, UnknownKeysAndBadValuesNameFileAndKey) {
+  try {
+    MpcControllerOptionsFromString("type: mpc\nhorizon:\n  steps: 40\n  stepz: 3\n", "bad.yaml");
+    FAIL() << "unknown key accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stepz"), std::string::npos) << e.what();
+  }
+  try {
+    MpcControllerOptionsFromString("type: mpc\nsolver:\n  max_iterations: -1\n", "neg.yaml");
+    FAIL() << "negative iteration cap accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("max_iterations"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MpcControllerOptionsFromString("type: baseline\n", "pp.yaml"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace chicane::control::mpc

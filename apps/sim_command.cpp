@@ -117,6 +117,7 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   j["sim_time_s"] = s.sim_time_s;
   j["wall_time_s"] = s.wall_time_s;
   j["real_time_factor"] = s.real_time_factor;
+  j["cpu_time_s"] = s.cpu_time_s;
   j["log_file"] = log_path;
   j["log_rate_hz"] = o.log_rate_hz;
   const std::string summary_path = o.out_dir + "/summary.json";
@@ -133,8 +134,8 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
         << " m/s\n";
   for (const sim::SafetyEventRecord& e : s.safety_events)
     out << "  event t=" << e.t_s << " s " << e.kind << " -> " << e.action << " (" << e.from << " -> " << e.to << ")\n";
-  out << "  controller time p50 " << s.controller_time_p50_ms << " ms, p99 " << s.controller_time_p99_ms
-      << " ms; real-time factor " << std::setprecision(0) << s.real_time_factor << "x\n";
+  out << "  controller time p50 " << s.controller_time_p50_ms * 1e3 << " us, p99 " << s.controller_time_p99_ms * 1e3
+      << " us; real-time factor " << std::setprecision(0) << s.real_time_factor << "x (wall)\n";
   out << "  wrote " << summary_path << " and " << log_path << "\n";
   return (s.status == "ok" || s.status == "stopped") ? 0 : 2;
 }

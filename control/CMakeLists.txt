@@ -5,3 +5,4 @@ chicane_library(chicane_control
           baseline_controller.cpp yaml_section.cpp controller_config.cpp supervisor.cpp supervisor_config.cpp
   DEPS chicane_models chicane_estimation yaml-cpp)
 add_subdirectory(mpc)
+add_subdirectory(bench)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <numbers>
@@ -676,8 +677,11 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
 
   sched.Reset(0.0);
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   const Scheduler::RunSummary run = sched.RunUntil(max_time);
+  const std::clock_t cpu1 = std::clock();
   const auto wall1 = std::chrono::steady_clock::now();
+  sum.cpu_time_s = static_cast<double>(cpu1 - cpu0) / CLOCKS_PER_SEC;
 
   sum.sim_time_s = run.t_s;
   sum.wall_time_s = std::chrono::duration<double>(wall1 - wall0).count();

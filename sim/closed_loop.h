@@ -166,7 +166,8 @@ struct ClosedLoopSummary {
   double stop_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< from the first stop event to rest
   double controller_time_p50_ms = 0.0, controller_time_p99_ms = 0.0, controller_time_max_ms = 0.0;
   std::int64_t controller_steps = 0;
-  double sim_time_s = 0.0, wall_time_s = 0.0, real_time_factor = 0.0;
+  double sim_time_s = 0.0, wall_time_s = 0.0, real_time_factor = 0.0;  ///< factor: sim / wall
+  double cpu_time_s = 0.0;  ///< process CPU time of the run (the wall time counts other processes' load)
   std::uint64_t seed = 0;
 };
 

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "control/controller_config.h"
+#include "control/mpc/mpc_config.h"
+
 namespace chicane::control::mpc {
 
 bool MpcControllerOptions::IsValid(std::string* error) const {
@@ -37,6 +40,20 @@ MpcController::MpcController(const models::VehicleParams& params, const MpcContr
                              Controller* fallback)
     : options_(Checked(options)), fallback_(fallback), nmpc_(params, options_.nmpc), shifter_(options_.gears) {
   if (fallback_ == nullptr) throw std::runtime_error("control/mpc: MpcController needs a fallback controller");
+}
+
+MpcController::MpcController(const models::VehicleParams& params, const MpcControllerOptions& options,
+                             std::unique_ptr<Controller> fallback)
+    : MpcController(params, options, fallback.get()) {
+  owned_fallback_ = std::move(fallback);
+}
+
+std::unique_ptr<Controller> LoadAnyController(const std::string& file_or_name, const models::VehicleParams& params) {
+  const std::string path = ResolveControllerFile(file_or_name);
+  if (ReadControllerType(path) != "mpc") return LoadController(path);
+  const MpcControllerOptions o = LoadMpcControllerOptions(path);
+  std::unique_ptr<Controller> fallback = LoadController(o.fallback);
+  return std::make_unique<MpcController>(params, o, std::move(fallback));
 }
 
 void MpcController::Reset() noexcept {

@@ -14,6 +14,7 @@
 //     command after max_consecutive_failures failed cycles in a row.
 // The gear is chosen by the same RPM rule as the baseline (GearShifter) and held over the horizon.
 
+#include <memory>
 #include <string>
 
 #include "control/controller.h"
@@ -49,6 +50,9 @@ class MpcController final : public Controller {
  public:
   /// Throws std::runtime_error on invalid options or params. params and fallback must outlive this.
   MpcController(const models::VehicleParams& params, const MpcControllerOptions& options, Controller* fallback);
+  /// Same, owning the fallback.
+  MpcController(const models::VehicleParams& params, const MpcControllerOptions& options,
+                std::unique_ptr<Controller> fallback);
 
   Status Step(const estimation::StateEstimate& state, const planning::LocalPath& path, double t_s,
               Command* cmd) noexcept override;
@@ -60,6 +64,7 @@ class MpcController final : public Controller {
 
  private:
   MpcControllerOptions options_;
+  std::unique_ptr<Controller> owned_fallback_;
   Controller* fallback_;
   NmpcController nmpc_;
   GearShifter shifter_;
@@ -70,5 +75,11 @@ class MpcController final : public Controller {
   double t_actuators_s_ = 0.0;
   bool has_actuators_ = false;
 };
+
+/// Builds the controller a file (or a name in config/controllers/) describes: `type: baseline`
+/// through control::LoadController, `type: mpc` as an MpcController owning its fallback (the
+/// file's `fallback` key, loaded the same way). Throws std::runtime_error naming the file.
+/// params must outlive the controller.
+std::unique_ptr<Controller> LoadAnyController(const std::string& file_or_name, const models::VehicleParams& params);
 
 }  // namespace chicane::control::mpc

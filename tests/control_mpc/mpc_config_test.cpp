@@ -52,3 +52,18 @@ TEST(MpcConfigTest, UnknownKeysAndBadValuesNameFileAndKey) {
 
 }  // namespace
 }  // namespace chicane::control::mpc
+
+namespace chicane::control::mpc {
+namespace {
+
+TEST(MpcConfigTest, LoadAnyControllerBuildsBothTypesByName) {
+  const models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  EXPECT_STREQ(LoadAnyController("pp", p)->name(), "pp");
+  const std::unique_ptr<Controller> mpc = LoadAnyController("mpc", p);
+  EXPECT_STREQ(mpc->name(), "mpc");
+  EXPECT_NE(dynamic_cast<MpcController*>(mpc.get()), nullptr);
+  EXPECT_THROW(LoadAnyController("no_such_controller", p), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace chicane::control::mpc

@@ -1,5 +1,6 @@
 #include "apps/identify_command.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 
 #include "identification/identify.h"
 #include "identification/log_reader.h"
+#include "models/tyre.h"
 #include "models/vehicle_params.h"
 
 namespace chicane::apps {
@@ -22,21 +24,47 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
   if (!f) throw std::runtime_error(path.string() + ": write failed");
 }
 
-/// Axle samples for the plots, at most max_rows rows (evenly decimated).
+/// Axle samples for the plots, at most max_rows rows (evenly decimated), with the residual against
+/// the identified tyre (the shared model's curve at each sample's load).
 void WriteSamples(const identification::IdentificationResult& r, const std::filesystem::path& path,
                   std::size_t max_rows) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path.string() + ": cannot write");
   const auto& a = r.samples;
-  f << "t_s,vx_mps,ax_mps2,ay_mps2,alpha_front_rad,force_front_N,load_front_N,alpha_rear_rad,force_rear_N,"
-       "load_rear_N,usable,training\n";
+  const auto& id = r.identified;
+  f << "t_s,vx_mps,ax_mps2,ay_mps2,alpha_front_rad,force_front_N,load_front_N,residual_front_N,alpha_rear_rad,"
+       "force_rear_N,load_rear_N,residual_rear_N,usable,training\n";
   const std::size_t step = std::max<std::size_t>(1, a.size() / max_rows);
   f << std::setprecision(9);
   for (std::size_t i = 0; i < a.size(); i += step) {
+    const double res_f =
+        a.force_front_N[i] - models::PureLateralForce(id.tyre_front, a.load_front_N[i], a.alpha_front_rad[i], 1.0);
+    const double res_r =
+        a.force_rear_N[i] - models::PureLateralForce(id.tyre_rear, a.load_rear_N[i], a.alpha_rear_rad[i], 1.0);
     f << a.t_s[i] << ',' << a.vx_mps[i] << ',' << a.ax_mps2[i] << ',' << a.ay_mps2[i] << ',' << a.alpha_front_rad[i]
-      << ',' << a.force_front_N[i] << ',' << a.load_front_N[i] << ',' << a.alpha_rear_rad[i] << ','
-      << a.force_rear_N[i] << ',' << a.load_rear_N[i] << ',' << int(a.usable[i]) << ',' << int(r.training_mask[i])
-      << '\n';
+      << ',' << a.force_front_N[i] << ',' << a.load_front_N[i] << ',' << res_f << ',' << a.alpha_rear_rad[i] << ','
+      << a.force_rear_N[i] << ',' << a.load_rear_N[i] << ',' << res_r << ',' << int(a.usable[i]) << ','
+      << int(r.training_mask[i]) << '\n';
+  }
+  if (!f) throw std::runtime_error(path.string() + ": write failed");
+}
+
+/// Fitted and prior curves per axle at the load of the data (the shared tyre model), for the plots.
+void WriteCurves(const identification::IdentificationResult& r, const models::VehicleParams& prior,
+                 const std::filesystem::path& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+  f << "alpha_rad,front_linear_N,front_identified_N,front_prior_N,rear_linear_N,rear_identified_N,rear_prior_N\n";
+  f << std::setprecision(9);
+  const double lf = r.front.linear.load_N, lr = r.rear.linear.load_N;
+  const double amax = std::max({0.1, 1.2 * r.front.pacejka.max_abs_slip_rad, 1.2 * r.rear.pacejka.max_abs_slip_rad});
+  for (int k = -400; k <= 400; ++k) {
+    const double a = amax * k / 400.0;
+    f << a << ',' << r.front.linear.stiffness_N_per_rad * a << ','
+      << models::PureLateralForce(r.identified.tyre_front, lf, a, 1.0) << ','
+      << models::PureLateralForce(prior.tyre_front, lf, a, 1.0) << ',' << r.rear.linear.stiffness_N_per_rad * a << ','
+      << models::PureLateralForce(r.identified.tyre_rear, lr, a, 1.0) << ','
+      << models::PureLateralForce(prior.tyre_rear, lr, a, 1.0) << '\n';
   }
   if (!f) throw std::runtime_error(path.string() + ": write failed");
 }
@@ -87,6 +115,7 @@ int RunIdentifyCommand(const IdentifyCommandOptions& o, std::ostream& out) {
                                          prior.source_file + "). Tyres: " + r.tyre_written + "\n" +
                                          models::VehicleParamsToYaml(r.identified));
   WriteSamples(r, dir / "samples.csv", 50000);
+  WriteCurves(r, prior, dir / "curves.csv");
 
   out << "chicane identify: " << (r.ok ? "ok" : "FAILED: " + r.message) << "\n";
   out << std::setprecision(6);
@@ -109,6 +138,7 @@ int RunIdentifyCommand(const IdentifyCommandOptions& o, std::ostream& out) {
   if (o.plot) {
     const std::string script = models::SourceDir() + "/experiments/plot_identification.py";
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir.string() + "'";
+    out.flush();
     const int rc = std::system(cmd.c_str());
     if (rc != 0) throw std::runtime_error("identify: plotting failed (" + cmd + ")");
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -169,7 +170,8 @@ std::string WriteTyre(const AxleResult& r, double load_N, models::AxleTyreParams
 }
 
 ValidationResult Validate(const models::VehicleParams& prior, const models::VehicleParams& identified,
-                          const ConditionedLog& c, const Segments& steer, double t_split, const IdentifyOptions& o) {
+                          const ConditionedLog& c, const Segments& steer, const std::function<bool(double)>& held_out,
+                          const IdentifyOptions& o) {
   ValidationResult v;
   v.window_s = o.validation_window_s;
   if (o.holdout_fraction <= 0.0) {
@@ -185,10 +187,9 @@ ValidationResult Validate(const models::VehicleParams& prior, const models::Vehi
   for (std::size_t s = 0; s < c.segments.size(); ++s) {
     const auto& g = c.segments[s];
     for (std::size_t i = 0; i + wn < g.size(); i += wn) {
-      if (g.time(i) < t_split) continue;
       bool fast = true;
       for (std::size_t k = i; k <= i + wn; ++k) {
-        if (g.vx[k] < o.samples.min_speed_mps) {
+        if (g.vx[k] < o.samples.min_speed_mps || !held_out(g.time(k))) {
           fast = false;
           break;
         }
@@ -271,7 +272,9 @@ bool IdentifyOptions::IsValid(std::string* error) const {
   if (!(linear_max_slip_rad >= 0.0 && linear_max_slip_rad <= 0.5)) return fail("linear_max_slip_rad: must be in [0, 0.5]");
   if (!(max_delay_s > 0.0 && max_delay_s <= 1.0)) return fail("max_delay_s: must be in (0, 1]");
   if (!(std::abs(fixed_delay_s) <= 1.0)) return fail("fixed_delay_s: must be in [-1, 1]");
-  if (!(holdout_fraction >= 0.0 && holdout_fraction <= 0.9)) return fail("holdout_fraction: must be in [0, 0.9]");
+  if (!(holdout_fraction >= 0.0 && holdout_fraction <= 0.5)) return fail("holdout_fraction: must be in [0, 0.5]");
+  if (!(holdout_block_s >= 1.0 && holdout_block_s <= 3600.0 && holdout_block_s >= validation_window_s))
+    return fail("holdout_block_s: must be in [1, 3600] and at least validation_window_s");
   if (!(validation_window_s >= 0.1 && validation_window_s <= 60.0)) return fail("validation_window_s: must be in [0.1, 60]");
   if (max_validation_windows < 1 || max_validation_windows > 1000000) return fail("max_validation_windows: must be in [1, 1e6]");
   if (!(sensitivity_mass_rel > 0.0 && sensitivity_mass_rel < 0.5)) return fail("sensitivity_mass_rel: must be in (0, 0.5)");
@@ -333,19 +336,19 @@ IdentificationResult Identify(const LogData& log, const models::VehicleParams& p
   res.front.linear_max_slip_rad = slip_f;
   res.rear.linear_max_slip_rad = slip_r;
 
-  // Training / held-out split by time: the last holdout_fraction of the usable samples (by count,
-  // so that gaps between manoeuvres do not shift it).
-  {
-    std::vector<double> tu;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      if (a.usable[i]) tu.push_back(a.t_s[i]);
-    }
-    const auto k = static_cast<std::size_t>((1.0 - o.holdout_fraction) * static_cast<double>(tu.size()));
-    res.t_split_s = o.holdout_fraction > 0.0 && k < tu.size() ? tu[k] : a.t_s.back() + 1.0;
-  }
+  // Training / held-out split: interleaved blocks of holdout_block_s, every k-th block held out
+  // (k = round(1 / holdout_fraction)), so every manoeuvre of a log is seen by both parts.
+  const double t0_all = a.t_s.front();
+  const int every = o.holdout_fraction > 0.0 ? std::max(2, static_cast<int>(std::lround(1.0 / o.holdout_fraction))) : 0;
+  auto held_out = [&, every](double t) {
+    if (every == 0) return false;
+    const auto block = static_cast<long long>(std::floor((t - t0_all) / o.holdout_block_s));
+    return block % every == every - 1;
+  };
+  res.holdout_every_nth_block = every;
   auto training = [&](const AxleSamples& s) {
     std::vector<std::uint8_t> m(s.size());
-    for (std::size_t i = 0; i < s.size(); ++i) m[i] = s.usable[i] && s.t_s[i] < res.t_split_s ? 1 : 0;
+    for (std::size_t i = 0; i < s.size(); ++i) m[i] = s.usable[i] && !held_out(s.t_s[i]) ? 1 : 0;
     return m;
   };
 
@@ -463,7 +466,7 @@ IdentificationResult Identify(const LogData& log, const models::VehicleParams& p
     res.identified.tyre_rear = prior.tyre_rear;
   }
 
-  res.validation = Validate(prior, res.identified, c, steer, res.t_split_s, o);
+  res.validation = Validate(prior, res.identified, c, steer, held_out, o);
   res.samples = std::move(a);
   res.ok = res.front.linear.ok && res.rear.linear.ok;
   res.message = res.ok ? "ok" : "linear stiffness not identified for every axle (see warnings)";

@@ -42,8 +42,11 @@ struct IdentifyOptions {
   double max_delay_s = 0.25;
   /// Fixed steering delay used when estimate_delay is false [s].
   double fixed_delay_s = 0.0;
-  /// Last fraction of the log (by time) held out for validation. Domain [0, 0.9]; 0 = no validation.
+  /// Share of the log held out for validation: interleaved blocks of holdout_block_s, every
+  /// round(1 / holdout_fraction)-th block held out (so each manoeuvre is in both parts). Domain
+  /// [0, 0.5]; 0 = no validation.
   double holdout_fraction = 0.3;
+  double holdout_block_s = 10.0;  ///< Domain [1, 3600]; at least validation_window_s.
   /// Validation windows: each starts from the measured state and predicts this long [s]. Domain [0.1, 60].
   double validation_window_s = 2.0;
   int max_validation_windows = 300;  ///< evenly spaced over the held-out part. Domain [1, 1e6].
@@ -102,7 +105,7 @@ struct IdentificationResult {
   models::VehicleParams identified;
   AxleSamples samples;       ///< final samples (for plots)
   std::vector<std::uint8_t> training_mask;
-  double t_split_s = 0.0;
+  int holdout_every_nth_block = 0;  ///< 0 = nothing held out
 };
 
 /// Runs the pipeline on a read log with the prior vehicle. `truth` (optional) is the vehicle the

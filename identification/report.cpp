@@ -79,7 +79,8 @@ nlohmann::json ReportToJson(const IdentificationResult& r, const IdentifyOptions
                {"samples_holdout", r.samples_holdout},
                {"dropped_low_speed", r.dropped_low_speed},
                {"dropped_braking", r.dropped_braking},
-               {"holdout_starts_at_s", r.t_split_s},
+               {"holdout_every_nth_block", r.holdout_every_nth_block},
+               {"holdout_block_s", o.holdout_block_s},
                {"dropped_and_assumed", issues}};
   j["conditioning"] = {{"sample_rate_hz", r.sample_rate_hz},
                        {"cutoff_hz", o.conditioning.cutoff_hz},

@@ -136,13 +136,15 @@ TEST(IdentifySim, NoisyMeasuredSteeringManySeeds) {
 }
 
 TEST(IdentifySim, IdentifiedVehicleIsAcceptedAndValidationImprovesOnAWrongPrior) {
-  // Prior tyres 30 % too stiff: the identified vehicle must predict the held-out sweep better.
+  // Prior front tyre 30 % too stiff, rear 20 % too soft (a much more oversteering car: at 30 m/s
+  // the steady yaw gain is about 25 % higher): the identified vehicle must predict the held-out
+  // parts better. (Scaling both axles alike would hardly change the yaw response at this speed.)
   const models::VehicleParams truth = Av24();
   models::VehicleParams prior = truth;
   prior.tyre_front.pacejka_B *= 1.3;
-  prior.tyre_rear.pacejka_B *= 1.3;
+  prior.tyre_rear.pacejka_B *= 0.8;
   prior.tyre_front.cornering_stiffness_per_load_per_rad *= 1.3;
-  prior.tyre_rear.cornering_stiffness_per_load_per_rad *= 1.3;
+  prior.tyre_rear.cornering_stiffness_per_load_per_rad *= 0.8;
   IdentifyOptions o;
   const Limits lim = SlipLimits(truth, o);
   SimLogSpec spec;
@@ -154,8 +156,11 @@ TEST(IdentifySim, IdentifiedVehicleIsAcceptedAndValidationImprovesOnAWrongPrior)
   EXPECT_NEAR(r.front.linear.stiffness_N_per_rad / t.stiffness_front_N_per_rad, 1.0, 0.05);
   EXPECT_NEAR(r.rear.linear.stiffness_N_per_rad / t.stiffness_rear_N_per_rad, 1.0, 0.05);
   ASSERT_TRUE(r.validation.ok) << r.validation.message;
-  EXPECT_LT(r.validation.yaw_rate_rmse_identified_radps, r.validation.yaw_rate_rmse_prior_radps);
-  EXPECT_LT(r.validation.vy_rmse_identified_mps, r.validation.vy_rmse_prior_mps);
+  std::printf("validation RMSE: yaw rate prior %.5f identified %.5f rad/s; vy prior %.5f identified %.5f m/s\n",
+              r.validation.yaw_rate_rmse_prior_radps, r.validation.yaw_rate_rmse_identified_radps,
+              r.validation.vy_rmse_prior_mps, r.validation.vy_rmse_identified_mps);
+  EXPECT_LT(r.validation.yaw_rate_rmse_identified_radps, 0.8 * r.validation.yaw_rate_rmse_prior_radps);
+  EXPECT_LT(r.validation.vy_rmse_identified_mps, 0.8 * r.validation.vy_rmse_prior_mps);
   // identified.yaml round trip: a complete vehicle file the loader accepts, with the new tyres.
   const models::VehicleParams back =
       models::LoadVehicleParamsFromString(models::VehicleParamsToYaml(r.identified), "identified.yaml");

@@ -6,7 +6,7 @@
 //    states and 4 continuous inputs).
 // Each benchmark reports the median, mean, stddev and p99 over repetitions; the counter
 // real_time_factor is simulated seconds per wall-clock second.
-//   build/<dir>/bench/sim_benchmark --benchmark_repetitions=20   (the default below)
+//   build/<dir>/bench/sim_benchmark [--benchmark_filter=Integrator]   (15 repetitions each)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -173,9 +173,9 @@ void BM_Jacobian_AutoDiff14(benchmark::State& state) {
   }
 }
 
-/// Median, mean, stddev and p99 over 20 repetitions.
+/// Median, mean, stddev and p99 over 15 repetitions of at least 0.1 s each.
 void Stats(benchmark::internal::Benchmark* b) {
-  b->Repetitions(20)->ReportAggregatesOnly(true)->ComputeStatistics("p99", P99);
+  b->Repetitions(15)->MinTime(0.1)->ReportAggregatesOnly(true)->ComputeStatistics("p99", P99);
 }
 
 BENCHMARK(BM_Integrator60s_Arkode)->Unit(benchmark::kMillisecond)->Apply(Stats);

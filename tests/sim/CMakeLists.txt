@@ -6,3 +6,13 @@ chicane_test(sim_test
 chicane_test(sim_allocation_test
   SOURCES allocation_test.cpp
   DEPS chicane_sim)
+
+# The command wiring: `chicane maneuver` runs and prints the steady-state fields as JSON.
+if(TARGET chicane)
+  add_test(NAME chicane_maneuver_steady_state_json
+    COMMAND chicane maneuver steady-state --speed 30 --steer 0.01 --tyre linear --seed 3)
+  set_tests_properties(chicane_maneuver_steady_state_json PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"settled\": true.*\"yaw_rate_radps\": 0\\.10[0-9]+")
+  add_test(NAME chicane_maneuver_rejects_unknown_type COMMAND chicane maneuver drift)
+  set_tests_properties(chicane_maneuver_rejects_unknown_type PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -42,6 +42,8 @@ class BaselineController final : public Controller {
   const char* name() const noexcept override { return options_.name.c_str(); }
 
   const BaselineDiagnostics& diagnostics() const { return diagnostics_; }
+  /// The throttle PID's integral state of dv [m].
+  double throttle_integral_m() const { return longitudinal_.throttle_pid().integral(); }
   const BaselineControllerOptions& options() const { return options_; }
 
  private:

@@ -22,10 +22,12 @@ struct LongitudinalOptions {
   double throttle_max_pct = 55.0;      ///< Domain (0, 100].
   double brake_max_kPa = 1800.0;       ///< Domain (0, 20000].
   /// Throttle PID on dv: kp [%/(m/s)], ki [%/m], kd [% s/m], integral_max [m], term max [%].
-  PidOptions throttle_pid{17.0, 16.0, 1.1, 0.5, 55.0};
+  /// The paper's "integral max 0.5" is read as the bound on the term ki I (see pid.h and
+  /// config/controllers/pp.yaml for why); the state is unbounded.
+  PidOptions throttle_pid{17.0, 16.0, 1.1, 1e6, 0.5};
   /// Brake PID on dv (output negated): kp [kPa/(m/s)], ki [kPa/m], kd [kPa s/m], integral_max
-  /// [m], term max [kPa].
-  PidOptions brake_pid{300.0, 0.0, 2.0, 15.0, 1800.0};
+  /// [m], term max [kPa] (the table's 15, irrelevant with ki = 0).
+  PidOptions brake_pid{300.0, 0.0, 2.0, 1e6, 15.0};
 
   bool IsValid(std::string* error) const;
 };

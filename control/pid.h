@@ -3,8 +3,8 @@
 //   I_k   = clamp(I_{k-1} + e_k dt, -integral_max, integral_max)      (the integral state, e * s)
 //   u_k   = kp e_k + clamp(ki I_k, -integral_term_max, integral_term_max) + kd (e_k - e_{k-1}) / dt
 // The paper's table gives one "integral max" per PID without saying what it bounds; both readings
-// are expressible: integral_max bounds the state (the default reading, see docs/notes/issue-4.md)
-// and integral_term_max bounds ki * I (set it to the output cap to disable that bound).
+// are expressible: integral_max bounds the state and integral_term_max bounds ki * I (the default
+// reading of the paper's table, as ROS control_toolbox's i_clamp; see docs/notes/issue-4.md).
 // The derivative is zero on the first update after Reset() or after a pause (Update with
 // fresh = true), so a branch that was inactive does not kick with a stale error.
 // No output clamp here: the caller clamps (the brake uses clamp(-u, 0, max)).

@@ -25,17 +25,19 @@ longitudinal:
     kp_pct_per_mps: 17.0
     ki_pct_per_m: 16.0
     kd_pct_s_per_m: 1.1
-    # The table's "integral max 0.5" read as a bound on the integral state |int dv dt| <= 0.5 m
-    # (so the integral term is at most 16 * 0.5 = 8 %). The other reading (the term itself <= 0.5 %)
-    # is config/controllers/pp_term_limit.yaml. See docs/notes/issue-4.md for what each does.
-    integral_max_m: 0.5
-    integral_term_max_pct: 55.0   # = the output cap: no separate bound on the term
+    # The table's "integral max 0.5" read as a bound on the integral TERM |ki int dv dt| <= 0.5 %
+    # (as ROS control_toolbox's i_clamp bounds i_term; the paper's stack is ROS 2). In closed loop it
+    # reproduces the paper's ~2.5 m/s steady speed error (2.3 m/s at 56 m/s); the other reading, a
+    # bound on the state (term up to 8 %), gives 1.9 m/s: config/controllers/pp_integral_state_limit.yaml.
+    # See docs/notes/issue-4.md.
+    integral_max_m: 1000000.0     # the state itself is not bounded in this reading
+    integral_term_max_pct: 0.5
   brake_pid:
     kp_kPa_per_mps: 300.0
     ki_kPa_per_m: 0.0
     kd_kPa_s_per_m: 2.0
-    integral_max_m: 15.0          # irrelevant with ki = 0
-    integral_term_max_kPa: 1800.0
+    integral_max_m: 1000000.0     # as the throttle PID: the table's "integral max 15" bounds the term
+    integral_term_max_kPa: 15.0   # irrelevant with ki = 0
 
 gears:
   upshift_rpm: [4000, 4200, 4300, 4400, 4500]    # from gears 1..5

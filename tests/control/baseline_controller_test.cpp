@@ -42,7 +42,10 @@ TEST(BaselineController, UsesTheLoopClockForDt) {
   Command cmd;
   c.Step(CarAt(50.0, 4000.0, 5), path, 1.00, &cmd);
   c.Step(CarAt(50.0, 4000.0, 5), path, 1.10, &cmd);  // dt = 0.1: I = 0.02 + 0.1 = 0.12
-  EXPECT_NEAR(cmd.throttle_pct, 17.0 + 16.0 * 0.12, 1e-9);
+  EXPECT_NEAR(c.diagnostics().longitudinal.speed_error_mps, 1.0, 1e-12);
+  EXPECT_NEAR(c.throttle_integral_m(), 0.12, 1e-12);
+  // ki I = 1.92 % exceeds the paper's integral bound of 0.5 % (read as the term): 17 + 0.5.
+  EXPECT_NEAR(cmd.throttle_pct, 17.0 + 0.5, 1e-9);
 }
 
 TEST(BaselineController, SafeCommandWithoutStateOrPath) {
@@ -77,7 +80,8 @@ TEST(ControllerConfig, PpFileHoldsThePapersValues) {
   EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.kp, 17.0);
   EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.ki, 16.0);
   EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.kd, 1.1);
-  EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.integral_max, 0.5);
+  EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.integral_term_max, 0.5);
+  EXPECT_DOUBLE_EQ(o.longitudinal.throttle_pid.integral_max, 1e6);
   EXPECT_DOUBLE_EQ(o.longitudinal.brake_pid.kp, 300.0);
   EXPECT_DOUBLE_EQ(o.longitudinal.brake_pid.kd, 2.0);
   EXPECT_DOUBLE_EQ(o.longitudinal.brake_max_kPa, 1800.0);
@@ -85,8 +89,9 @@ TEST(ControllerConfig, PpFileHoldsThePapersValues) {
   EXPECT_DOUBLE_EQ(o.gears.shift_interval_s, 0.5);
   EXPECT_DOUBLE_EQ(o.gears.upshift_rpm[4], 4500.0);
   EXPECT_DOUBLE_EQ(o.gears.downshift_rpm[0], 2000.0);
-  const BaselineControllerOptions t = LoadBaselineControllerOptions(ResolveControllerFile("pp_term_limit"));
-  EXPECT_DOUBLE_EQ(t.longitudinal.throttle_pid.integral_term_max, 0.5);
+  const BaselineControllerOptions t = LoadBaselineControllerOptions(ResolveControllerFile("pp_integral_state_limit"));
+  EXPECT_DOUBLE_EQ(t.longitudinal.throttle_pid.integral_max, 0.5);
+  EXPECT_DOUBLE_EQ(t.longitudinal.throttle_pid.integral_term_max, 55.0);
 }
 
 TEST(ControllerConfig, RoundTrip) {

@@ -1,8 +1,9 @@
 # The paper's baseline with the other reading of the throttle PID's "integral max 0.5": a bound on
-# the integral term ki*I (in %), not on the integral state. Everything else as pp.yaml.
+# the integral STATE |int dv dt| <= 0.5 m (the term reaches 16 * 0.5 = 8 %), not on the term ki*I
+# as in pp.yaml. Everything else as pp.yaml.
 # Loaded by control/controller_config.cpp: unknown keys and out-of-range values are rejected.
 type: baseline
-name: pp_term_limit
+name: pp_integral_state_limit
 rate_hz: 50.0                     # control loop frequency
 
 pure_pursuit:
@@ -25,9 +26,8 @@ longitudinal:
     kp_pct_per_mps: 17.0
     ki_pct_per_m: 16.0
     kd_pct_s_per_m: 1.1
-    # The table's "integral max 0.5" read as a bound on the integral term |ki int dv dt| <= 0.5 %.
-    integral_max_m: 1000000.0     # no bound on the state in this reading
-    integral_term_max_pct: 0.5    # the table's "integral max 0.5" read as a bound on the term ki*I [%]
+    integral_max_m: 0.5           # the table's "integral max 0.5" as a bound on the state [m]
+    integral_term_max_pct: 55.0   # = the output cap: no separate bound on the term
   brake_pid:
     kp_kPa_per_mps: 300.0
     ki_kPa_per_m: 0.0

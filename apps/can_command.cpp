@@ -41,14 +41,18 @@ int RunCanDecode(const CanDecodeOptions& o, std::ostream& out, std::ostream& err
     j["name"] = d.message != nullptr ? nlohmann::ordered_json(d.message->name) : nlohmann::ordered_json(nullptr);
     nlohmann::ordered_json signals = nlohmann::ordered_json::object();
     nlohmann::ordered_json labels = nlohmann::ordered_json::object();
+    nlohmann::ordered_json out_of_range = nlohmann::ordered_json::array();
     for (const auto& s : d.signals) {
       signals[s.name] = s.value.physical;
       if (!s.label.empty()) labels[s.name] = s.label;
+      if (s.value.status == DecodeStatus::kOutOfRange) out_of_range.push_back(s.name);
     }
     j["signals"] = signals;
     if (!labels.empty()) j["labels"] = labels;
+    if (!out_of_range.empty()) j["out_of_range"] = out_of_range;
     if (d.status != DecodeStatus::kOk) j["status"] = actuation::ToString(d.status);
-    out << j.dump() << "\n";
+    // DBC text need not be UTF-8 (the IAC files carry a stray degree sign): replace, do not throw.
+    out << j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   }
   const auto& c = codec.counters();
   err << "chicane can decode: " << frames.size() << " frames, " << c.decoded << " decoded, " << c.out_of_range

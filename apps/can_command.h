@@ -16,7 +16,7 @@ struct CanDecodeOptions {
 
 /// Prints one JSON object per frame on out:
 ///   {"t_s": 1.5, "id": 1400, "name": "brake_pressure_cmd", "signals": {"brake_pressure_cmd": 500, ...}}
-/// plus "status" when not ok (out_of_range, wrong_length, unknown_id, not_data), "extended": true
+/// plus "status" when not ok (out_of_range, wrong_length, unknown_id, not_data) with "out_of_range": [names], "extended": true
 /// for 29-bit ids, "interface" when not can0, and "labels" for signals with a VAL_ description.
 /// A summary line (frames, rejected, unknown) goes to err. Returns the process exit code.
 int RunCanDecode(const CanDecodeOptions& options, std::ostream& out, std::ostream& err);

@@ -8,11 +8,14 @@
 #include <atomic>
 #include <cmath>
 #include <chrono>
+#include <memory>
+#include <utility>
 #include <thread>
 #include <vector>
 
 #include "actuation/can_writer.h"
 #include "actuation/inprocess_bus.h"
+#include "actuation/udp_transport.h"
 #include "sim/raptor_emulator.h"
 #include "tests/sim_raptor/loop.h"
 
@@ -31,12 +34,16 @@ void AutoFlags(CtState ct, SysState sys, RaceControlInput* rc) {
 }
 
 struct WriterLoop {
-  explicit WriterLoop(const std::string& config_path, const RaptorEmulatorOptions& emu = testing::EmulatorOptions())
+  using Ends = std::pair<std::unique_ptr<actuation::CanTransport>, std::unique_ptr<actuation::CanTransport>>;
+  static Ends BusEnds(actuation::InProcessBus* bus) { return {bus->Connect(), bus->Connect()}; }
+
+  explicit WriterLoop(const std::string& config_path, const RaptorEmulatorOptions& emu = testing::EmulatorOptions(),
+                      Ends ends = {})
       : config(actuation::LoadRaptorCanConfig(testing::RepoPath(config_path))),
         raptor(config, testing::InterfaceOptions()),
         emulator(config, emu),
-        writer_end(bus.Connect()),
-        raptor_end(bus.Connect()),
+        writer_end(ends.first ? std::move(ends.first) : bus.Connect()),
+        raptor_end(ends.second ? std::move(ends.second) : bus.Connect()),
         writer(&raptor, writer_end.get(), actuation::CanWriterOptions{}),
         rep_frames(emulator.max_frames_per_step()) {
     in_frames.reserve(64);
@@ -166,6 +173,31 @@ TEST(CanWriter, ResetResumesForwarding) {
   w.producer_alive = true;
   w.Run(0.1);
   EXPECT_EQ(w.writer.state(), WriterState::kForwarding);
+}
+
+// The same freeze with the frames going over UDP on loopback (the SIL transport, cannelloni format)
+// instead of the in-process bus.
+TEST(CanWriter, PaperFreezeOverUdpLoopback) {
+  auto a = std::make_unique<actuation::UdpCanTransport>(actuation::UdpTransportOptions{});
+  actuation::UdpTransportOptions ob;
+  ob.remote_port = a->local_port();
+  auto b = std::make_unique<actuation::UdpCanTransport>(ob);
+  a->SetRemote("127.0.0.1", b->local_port());
+  WriterLoop w("config/can/raptor_av24.yaml", testing::EmulatorOptions(), {std::move(a), std::move(b)});
+  w.command.brake_rear_kPa = 0.0;
+  w.RunUntil([&] { return w.emulator.last_ct_state() == CtState::kNominalRace; }, 20.0);
+  ASSERT_EQ(w.emulator.sys_state(), SysState::kDriving);
+  w.Run(0.5);
+  EXPECT_DOUBLE_EQ(w.last.actuators.throttle_pct, 40.0);
+  w.producer_alive = false;
+  w.Run(1.0);
+  EXPECT_EQ(w.writer.state(), WriterState::kControlledStop);
+  EXPECT_FALSE(w.emergency_seen);
+  EXPECT_DOUBLE_EQ(w.last.actuators.throttle_pct, 0.0);
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 1000.0);
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_rear_kPa, 1000.0);  // the AV-24 table's split brake
+  EXPECT_EQ(w.writer_end->counters().lost, 0u);
+  EXPECT_EQ(w.raptor_end->counters().lost, 0u);
 }
 
 // The same with real threads: the writer on its own thread, the producer on another, the emulator

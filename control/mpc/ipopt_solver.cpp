@@ -146,6 +146,8 @@ struct IpoptSolver::Handles {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   Ipopt::SmartPtr<Ipopt::TNLP> tnlp;
   PrimalDual scratch;  // result buffer when the caller's result aliases its start
+  int max_iter_set = -2;
+  int warm_mode_set = -1;
 };
 
 IpoptSolver::IpoptSolver(NmpcProblem* problem) : problem_(problem), tnlp_raw_(nullptr), handles_(new Handles) {
@@ -192,17 +194,26 @@ SolveStats IpoptSolver::Solve(const PrimalDual& start, bool warm, int max_iterat
   t.finalized = false;
   t.t_fg = t.t_jac = t.t_hess = 0.0;
 
+  // Options are set only when they change: OptionsList builds strings on every Set call.
   Ipopt::OptionsList& o = *handles_->app->Options();
-  o.SetIntegerValue("max_iter", max_iterations >= 0 ? max_iterations : 3000);
-  if (warm) {
-    o.SetStringValue("warm_start_init_point", "yes");
-    o.SetNumericValue("warm_start_bound_push", 1e-6);
-    o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-    o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
-    o.SetNumericValue("mu_init", 1e-6);
-  } else {
-    o.SetStringValue("warm_start_init_point", "no");
-    o.SetNumericValue("mu_init", 0.1);
+  const int max_iter = max_iterations >= 0 ? max_iterations : 3000;
+  if (max_iter != handles_->max_iter_set) {
+    o.SetIntegerValue("max_iter", max_iter);
+    handles_->max_iter_set = max_iter;
+  }
+  const int mode = warm ? 1 : 0;
+  if (mode != handles_->warm_mode_set) {
+    if (warm) {
+      o.SetStringValue("warm_start_init_point", "yes");
+      o.SetNumericValue("warm_start_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+      o.SetNumericValue("mu_init", 1e-6);
+    } else {
+      o.SetStringValue("warm_start_init_point", "no");
+      o.SetNumericValue("mu_init", 0.1);
+    }
+    handles_->warm_mode_set = mode;
   }
 
   Ipopt::ApplicationReturnStatus status;

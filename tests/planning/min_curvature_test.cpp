@@ -8,7 +8,9 @@
 #include <random>
 
 #include "planning/geometry.h"
+#include "models/vehicle_params.h"
 #include "planning/min_curvature.h"
+#include "planning/raceline.h"
 #include "planning/track.h"
 
 namespace chicane::planning {
@@ -76,9 +78,17 @@ TEST(MinCurvatureTest, CircleGoesToTheOutsideBound) {
 }
 
 TEST(MinCurvatureTest, ImsRacelineStaysInsideAndCurvesLess) {
+  // The whole generator as `chicane raceline` runs it with its defaults (one Ipopt run serves
+  // the geometry checks and the shipped-file check).
   const Track track = LoadCentreLineCsv(kData + "IMS.csv");
-  MinCurvatureOptions o;
-  const MinCurvatureResult res = OptimizeMinCurvature(track, o);
+  const auto params = models::LoadVehicleParams(models::DefaultVehicleFile());
+  RacelineGenerationOptions g;
+  g.geometry.vehicle_width_m = params.width_m;
+  g.turn_bank_rad = kImsTurnBankRad;
+  const RacelineGenerationResult gen = GenerateRaceline(track, params, g);
+  ASSERT_TRUE(gen.ok());
+  const MinCurvatureOptions& o = g.geometry;
+  const MinCurvatureResult& res = gen.geometry;
   ASSERT_NE(res.status, MinCurvatureResult::Status::kFailed) << res.BriefReport();
   EXPECT_EQ(res.status, MinCurvatureResult::Status::kConverged) << res.BriefReport();
   // Curvature: lower maximum than the raw and the smoothed centre line, and lower total.
@@ -106,6 +116,18 @@ TEST(MinCurvatureTest, ImsRacelineStaysInsideAndCurvesLess) {
   }
   EXPECT_GT(hi, 4.0);
   EXPECT_LT(lo, -4.0);
+  EXPECT_NEAR(gen.min_distance_to_bounds_m, min_dist, 1e-9);
+
+  // data/racelines/ims_raceline.csv is this result; a change of the planner or the vehicle file
+  // that moves it must regenerate the file (see data/PROVENANCE.md).
+  const Raceline shipped = LoadRacelineCsv(DefaultRacelineFile());
+  ASSERT_EQ(shipped.points.size(), gen.raceline.points.size());
+  for (std::size_t i = 0; i < shipped.points.size(); ++i) {
+    EXPECT_NEAR(shipped.points[i].x_m, gen.raceline.points[i].x_m, 1e-3);
+    EXPECT_NEAR(shipped.points[i].y_m, gen.raceline.points[i].y_m, 1e-3);
+    EXPECT_NEAR(shipped.points[i].v_ref_mps, gen.raceline.points[i].v_ref_mps, 1e-3);
+    EXPECT_NEAR(shipped.points[i].bank_rad, gen.raceline.points[i].bank_rad, 1e-5);
+  }
 }
 
 }  // namespace

@@ -50,19 +50,24 @@ class PlannerTest : public ::testing::Test {
   static models::VehicleParams* params_;
   static Raceline* line_;
 
-  /// Brute force: the spline sampled every 2 cm, then the best sample refined by ternary search.
+  /// Brute force: the whole spline sampled every 0.25 m, then every 5 mm within 1 m of the best
+  /// sample (IMS's other branches are over 100 m away), then ternary search.
   static double BruteForceDistance(const ClosedQuinticSpline& sp, double x, double y, double* u_best) {
     int seg = -1;
     double best = 1e18, bu = 0.0;
-    for (double u = 0.0; u < sp.length(); u += 0.02) {
-      const SplineSample s = sp.Evaluate(u, &seg);
-      const double d = std::hypot(s.x_m - x, s.y_m - y);
-      if (d < best) {
-        best = d;
-        bu = u;
+    auto scan = [&](double from, double to, double step) {
+      for (double u = from; u < to; u += step) {
+        const SplineSample s = sp.Evaluate(u, &seg);
+        const double d = std::hypot(s.x_m - x, s.y_m - y);
+        if (d < best) {
+          best = d;
+          bu = u;
+        }
       }
-    }
-    double lo = bu - 0.02, hi = bu + 0.02;
+    };
+    scan(0.0, sp.length(), 0.25);
+    scan(bu - 1.0, bu + 1.0, 0.005);
+    double lo = bu - 0.005, hi = bu + 0.005;
     for (int it = 0; it < 100; ++it) {
       const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
       const SplineSample a = sp.Evaluate(m1, &seg), b = sp.Evaluate(m2, &seg);

@@ -10,7 +10,6 @@
 #include "models/single_track.h"
 #include "models/tyre.h"
 #include "models/vehicle_params.h"
-#include "planning/min_curvature.h"
 #include "planning/raceline.h"
 #include "planning/speed_profile.h"
 #include "planning/track.h"
@@ -22,18 +21,9 @@ class SpeedProfileTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     params_ = new models::VehicleParams(models::LoadVehicleParams(models::DefaultVehicleFile()));
-    Track t = LoadCentreLineCsv(DefaultTrackFile());
-    AssignTurnBanking(kImsTurnBankRad, 0.002, 100.0, &t);
-    MinCurvatureResult g = OptimizeMinCurvature(t, MinCurvatureOptions{});
-    line_ = new Raceline;
-    for (std::size_t i = 0; i < g.path.size(); ++i) {
-      RacelinePoint q;
-      q.x_m = g.path[i].x();
-      q.y_m = g.path[i].y();
-      q.bank_rad = g.track.points[i].bank_rad;
-      line_->points.push_back(q);
-    }
-    ComputeGeometry(line_);
+    // The shipped IMS raceline's geometry and bank (min_curvature_test checks it is what the
+    // generator produces); s, kappa and psi are recomputed from its points on loading.
+    line_ = new Raceline(LoadRacelineCsv(DefaultRacelineFile()));
   }
   static void TearDownTestSuite() {
     delete params_;
@@ -161,29 +151,3 @@ TEST_F(SpeedProfileTest, TopSpeedIsWhereDriveMeetsResistance) {
 }  // namespace
 }  // namespace chicane::planning
 
-namespace chicane::planning {
-namespace {
-
-TEST(ShippedRacelineTest, MatchesWhatTheGeneratorProducesToday) {
-  // data/racelines/ims_raceline.csv is `chicane raceline` with its defaults on the embedded IMS;
-  // a change of the planner or the vehicle file that moves it must regenerate the file.
-  const auto params = models::LoadVehicleParams(models::DefaultVehicleFile());
-  RacelineGenerationOptions o;
-  o.geometry.vehicle_width_m = params.width_m;
-  o.turn_bank_rad = kImsTurnBankRad;
-  const RacelineGenerationResult res = GenerateRaceline(LoadCentreLineCsv(DefaultTrackFile()), params, o);
-  ASSERT_TRUE(res.ok());
-  const Raceline shipped = LoadRacelineCsv(DefaultRacelineFile());
-  ASSERT_EQ(shipped.points.size(), res.raceline.points.size());
-  for (std::size_t i = 0; i < shipped.points.size(); ++i) {
-    EXPECT_NEAR(shipped.points[i].x_m, res.raceline.points[i].x_m, 1e-3);
-    EXPECT_NEAR(shipped.points[i].y_m, res.raceline.points[i].y_m, 1e-3);
-    EXPECT_NEAR(shipped.points[i].v_ref_mps, res.raceline.points[i].v_ref_mps, 1e-3);
-    EXPECT_NEAR(shipped.points[i].bank_rad, res.raceline.points[i].bank_rad, 1e-5);
-  }
-  // The report's claims: inside the bounds by half the car plus the margin.
-  EXPECT_GT(res.min_distance_to_bounds_m, 0.5 * params.width_m + o.geometry.safety_margin_m - 0.01);
-}
-
-}  // namespace
-}  // namespace chicane::planning

@@ -562,8 +562,10 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     const double v_ref = sup_out.controller_ran ? sup_out.v_ref_mps : 0.0;
     const double speed_err = v_ref - vx;
 
-    // Track limits: each side of the car against its boundary.
-    const double half_w = 0.5 * pv.width_m;
+    // Track limits: the car's rectangle (width_m x length_m, turned by its heading error) against
+    // each boundary; half its extent across the track is (l |sin e| + w |cos e|) / 2.
+    const double half_w =
+        0.5 * (pv.length_m * std::abs(std::sin(heading_err)) + pv.width_m * std::abs(std::cos(heading_err)));
     const double to_left = -left_tracker.Project(px, py).lateral - half_w;   // > 0: inside
     const double to_right = right_tracker.Project(px, py).lateral - half_w;  // > 0: inside
     const double margin = std::min(to_left, to_right);
@@ -598,7 +600,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       lap_acc.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
     }
     // Stops: distance from the first stop event to rest.
-    if (!nominal && std::isnan(first_stop_s)) {
+    if ((!nominal || sup_out.joystick_override) && std::isnan(first_stop_s)) {
       first_stop_s = t;
       stop_x = px;
       stop_y = py;

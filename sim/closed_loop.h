@@ -21,8 +21,8 @@
 // Metrics use the true state against the raceline (projection on its polyline): cross-track error
 // (left positive), heading error, speed error (the speed reference the controller was given minus
 // the true forward speed). Overall metrics cover the samples while the supervisor is nominal or in
-// caution; per-lap metrics cover each completed lap. The car has left the track when any point of
-// its width (vehicle width_m) crosses either boundary of the track.
+// caution; per-lap metrics cover each completed lap. The car has left the track when its rectangle
+// (vehicle width_m x length_m, turned by the heading error) reaches across either boundary.
 
 #include <cstdint>
 #include <limits>

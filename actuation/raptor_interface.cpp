@@ -124,67 +124,60 @@ DecodeStatus RaptorInterface::OnFrame(const CanFrame& frame) noexcept {
   const int m = rx_.Decode(frame, &status);
   if (m < 0) return status;
   report_.t_last_rx_s = frame.t_s;
-  auto updated = [&](ReportField f) { return rep_[I(f)].valid() && rep_[I(f)].message == m; };
-  auto get = [&](ReportField f) { return rx_.Get(rep_[I(f)]); };
-  auto get_int = [&](ReportField f) { return static_cast<int>(std::lround(rx_.Get(rep_[I(f)]))); };
-  if (updated(ReportField::kWheelSpeedFL_kph)) {
-    report_.wheel_speed_FL_mps = get(ReportField::kWheelSpeedFL_kph) * kKphToMps;
-    report_.wheel_speed_FR_mps = get(ReportField::kWheelSpeedFR_kph) * kKphToMps;
-    report_.wheel_speed_RL_mps = get(ReportField::kWheelSpeedRL_kph) * kKphToMps;
-    report_.wheel_speed_RR_mps = get(ReportField::kWheelSpeedRR_kph) * kKphToMps;
-    report_.wheel_speed_valid = true;
-  }
-  if (updated(ReportField::kBrakeFront_kPa)) {
-    report_.brake_front_kPa = get(ReportField::kBrakeFront_kPa);
-    report_.brake_rear_kPa = get(ReportField::kBrakeRear_kPa);
-    report_.brake_valid = true;
-  }
-  if (updated(ReportField::kThrottleFeedback_pct)) {
-    report_.throttle_feedback_pct = get(ReportField::kThrottleFeedback_pct);
-    report_.throttle_valid = true;
-  }
-  if (updated(ReportField::kSteeringWheel_deg)) {
-    report_.steering_wheel_angle_deg = get(ReportField::kSteeringWheel_deg);
-    report_.steering_road_wheel_rad = SteeringWheelDegToRoadWheelRad(report_.steering_wheel_angle_deg, options_.steering_ratio);
-    report_.steering_valid = true;
-  }
-  if (updated(ReportField::kSysState)) {
-    report_.sys_state = static_cast<SysState>(std::clamp(get_int(ReportField::kSysState), 0, 255));
-    report_.raptor_rolling_counter = get_int(ReportField::kRaptorCounter);
-    report_.battery_voltage_V = get(ReportField::kBatteryVoltage_V);
-    report_.safety_switch_state = get_int(ReportField::kSafetySwitch);
-    report_.mode_switch_state = get_int(ReportField::kModeSwitch);
-    report_.misc_valid = true;
-    report_.t_misc_s = frame.t_s;
-  }
-  if (updated(ReportField::kEngineSpeed_rpm)) {
-    report_.throttle_position_pct = get(ReportField::kThrottlePosition_pct);
-    report_.gear = get_int(ReportField::kGear);
-    report_.engine_speed_rpm = get(ReportField::kEngineSpeed_rpm);
-    report_.vehicle_speed_mps = get(ReportField::kVehicleSpeed_kph) * kKphToMps;
-    report_.gear_shift_status = get_int(ReportField::kGearShiftStatus);
-    report_.engine_state = get_int(ReportField::kEngineState);
-    report_.powertrain_valid = true;
-  }
-  if (updated(ReportField::kAdlinkHbLost)) {
-    report_.adlink_hb_lost = get_int(ReportField::kAdlinkHbLost) != 0;
-    report_.rc_lost = get_int(ReportField::kRcLost) != 0;
-    report_.sd_system_warning = get_int(ReportField::kSystemWarning) != 0;
-    report_.sd_system_failure = get_int(ReportField::kSystemFailure) != 0;
-    report_.diagnostic_valid = true;
-  }
-  if (updated(ReportField::kTrackFlag)) {
-    report_.track_flag_raw = get_int(ReportField::kTrackFlag);
-    report_.vehicle_flag_raw = get_int(ReportField::kVehicleFlag);
-    report_.track_flag = MapTrackFlag(config_.flags, report_.track_flag_raw);
-    report_.vehicle_flag = MapVehicleFlag(config_.flags, report_.vehicle_flag_raw);
-    report_.round_target_speed_mps = get(ReportField::kRoundTargetSpeed_mph) * kMphToMps;
-    report_.flags_valid = true;
-  }
-  if (updated(ReportField::kMarelliTrackFlag)) {
-    report_.marelli_track_flag_raw = get_int(ReportField::kMarelliTrackFlag);
-    report_.marelli_vehicle_flag_raw = get_int(ReportField::kMarelliVehicleFlag);
-    report_.marelli_sector_flag_raw = get_int(ReportField::kMarelliSectorFlag);
+  // Every mapped field carried by this message is updated on its own, so a mapping may place any
+  // field in any message.
+  for (std::size_t i = 0; i < kNumReportFields; ++i) {
+    if (!rep_[i].valid() || rep_[i].message != m) continue;
+    const double v = rx_.Get(rep_[i]);
+    const int n = static_cast<int>(std::lround(v));
+    switch (static_cast<ReportField>(i)) {
+      case ReportField::kWheelSpeedFL_kph: report_.wheel_speed_FL_mps = v * kKphToMps; report_.wheel_speed_valid = true; break;
+      case ReportField::kWheelSpeedFR_kph: report_.wheel_speed_FR_mps = v * kKphToMps; report_.wheel_speed_valid = true; break;
+      case ReportField::kWheelSpeedRL_kph: report_.wheel_speed_RL_mps = v * kKphToMps; report_.wheel_speed_valid = true; break;
+      case ReportField::kWheelSpeedRR_kph: report_.wheel_speed_RR_mps = v * kKphToMps; report_.wheel_speed_valid = true; break;
+      case ReportField::kBrakeFront_kPa: report_.brake_front_kPa = v; report_.brake_valid = true; break;
+      case ReportField::kBrakeRear_kPa: report_.brake_rear_kPa = v; report_.brake_valid = true; break;
+      case ReportField::kThrottleFeedback_pct: report_.throttle_feedback_pct = v; report_.throttle_valid = true; break;
+      case ReportField::kSteeringWheel_deg:
+        report_.steering_wheel_angle_deg = v;
+        report_.steering_road_wheel_rad = SteeringWheelDegToRoadWheelRad(v, options_.steering_ratio);
+        report_.steering_valid = true;
+        break;
+      case ReportField::kSysState:
+        report_.sys_state = static_cast<SysState>(std::clamp(n, 0, 255));
+        report_.misc_valid = true;
+        report_.t_misc_s = frame.t_s;
+        break;
+      case ReportField::kRaptorCounter: report_.raptor_rolling_counter = n; break;
+      case ReportField::kBatteryVoltage_V: report_.battery_voltage_V = v; break;
+      case ReportField::kSafetySwitch: report_.safety_switch_state = n; break;
+      case ReportField::kModeSwitch: report_.mode_switch_state = n; break;
+      case ReportField::kThrottlePosition_pct: report_.throttle_position_pct = v; report_.powertrain_valid = true; break;
+      case ReportField::kGear: report_.gear = n; report_.powertrain_valid = true; break;
+      case ReportField::kEngineSpeed_rpm: report_.engine_speed_rpm = v; report_.powertrain_valid = true; break;
+      case ReportField::kVehicleSpeed_kph: report_.vehicle_speed_mps = v * kKphToMps; report_.powertrain_valid = true; break;
+      case ReportField::kGearShiftStatus: report_.gear_shift_status = n; break;
+      case ReportField::kEngineState: report_.engine_state = n; break;
+      case ReportField::kAdlinkHbLost: report_.adlink_hb_lost = n != 0; report_.diagnostic_valid = true; break;
+      case ReportField::kRcLost: report_.rc_lost = n != 0; report_.diagnostic_valid = true; break;
+      case ReportField::kSystemWarning: report_.sd_system_warning = n != 0; break;
+      case ReportField::kSystemFailure: report_.sd_system_failure = n != 0; break;
+      case ReportField::kTrackFlag:
+        report_.track_flag_raw = n;
+        report_.track_flag = MapTrackFlag(config_.flags, n);
+        report_.flags_valid = true;
+        break;
+      case ReportField::kVehicleFlag:
+        report_.vehicle_flag_raw = n;
+        report_.vehicle_flag = MapVehicleFlag(config_.flags, n);
+        report_.flags_valid = true;
+        break;
+      case ReportField::kRoundTargetSpeed_mph: report_.round_target_speed_mps = v * kMphToMps; break;
+      case ReportField::kMarelliTrackFlag: report_.marelli_track_flag_raw = n; break;
+      case ReportField::kMarelliVehicleFlag: report_.marelli_vehicle_flag_raw = n; break;
+      case ReportField::kMarelliSectorFlag: report_.marelli_sector_flag_raw = n; break;
+      case ReportField::kCount: break;
+    }
   }
   return status;
 }

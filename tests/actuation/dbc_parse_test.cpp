@@ -193,6 +193,31 @@ TEST(DbcParse, SyntheticFeatures) {
   EXPECT_EQ(ext->FindSignal("big_signed")->byte_order, ByteOrder::kMotorola);
 }
 
+// Sections other tools write that the IAC files do not: read and skipped without error.
+TEST(DbcParse, OtherToolsSectionsAreSkipped) {
+  const Dbc dbc = ParseDbc(R"(VERSION ""
+NS_ :
+BS_: 500 : 12,34
+BU_: A B
+BO_ 256 m: 2 A
+ SG_ s : 0|16@1+ (0.5,0) [0|100] "V" B
+EV_ EnvVar1: 0 [0|100] "" 0 1 DUMMY_NODE_VECTOR0 Vector__XXX;
+ENVVAR_DATA_ EnvVar1: 4;
+SIG_GROUP_ 256 grp 1 : s;
+BO_TX_BU_ 256 : A,B;
+CM_ EV_ EnvVar1 "env comment";
+BA_DEF_REL_ BU_SG_REL_ "GenSigTimeoutTime" INT 0 65535;
+BA_DEF_DEF_REL_ "GenSigTimeoutTime" 0;
+BA_REL_ "GenSigTimeoutTime" BU_SG_REL_ B SG_ 256 s 100;
+VAL_ EnvVar1 0 "off" 1 "on" ;
+SIG_TYPE_REF_ 256 s : SomeType;
+)",
+                           "other.dbc");
+  ASSERT_EQ(dbc.messages.size(), 1u);
+  EXPECT_DOUBLE_EQ(dbc.messages[0].signals[0].maximum, 100.0);
+  EXPECT_EQ(dbc.nodes.size(), 2u);
+}
+
 struct Malformed {
   const char* what;
   const char* text;

@@ -178,11 +178,12 @@ LinearFitResult FitLinearStiffness(const std::vector<double>& t_s, const std::ve
     if (w[k] < 0.999) ++r.samples_downweighted;
   }
   blocks.erase(std::remove_if(blocks.begin(), blocks.end(), [](const AlsSums& b) { return b.a2 == 0.0; }), blocks.end());
-  SolveAls(total, o.cubic_term, 0, &r.stiffness_N_per_rad, &r.cubic_N_per_rad3);
+  SolveAls(total, o.cubic_term, 0, &r.direct_stiffness_N_per_rad, &r.cubic_N_per_rad3);
   double y3 = 0.0, ols3 = 0.0;
   SolveAls(total, o.cubic_term, 1, &r.per_load_per_rad, &y3);
   SolveAls(total, o.cubic_term, 2, &r.ols_stiffness_N_per_rad, &ols3);
   r.load_N = total.a2_load / total.a2;
+  r.stiffness_N_per_rad = r.per_load_per_rad * r.load_N;
   r.residual_rms_N = std::sqrt(ss_res / w_sum);
 
   std::mt19937_64 rng(o.seed);
@@ -193,9 +194,9 @@ LinearFitResult FitLinearStiffness(const std::vector<double>& t_s, const std::ve
   for (int b = 0; b < o.bootstrap_samples; ++b) {
     AlsSums s;
     for (std::size_t k = 0; k < blocks.size(); ++k) s += blocks[pick(rng)];
-    double bc1 = 0.0, bc3 = 0.0, by1 = 0.0, by3 = 0.0;
-    SolveAls(s, o.cubic_term, 0, &bc1, &bc3);
+    double by1 = 0.0, by3 = 0.0;
     SolveAls(s, o.cubic_term, 1, &by1, &by3);
+    const double bc1 = by1 * s.a2_load / s.a2;
     if (std::isfinite(bc1) && std::isfinite(by1)) {
       boot_c.push_back(bc1);
       boot_y.push_back(by1);

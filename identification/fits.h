@@ -52,14 +52,20 @@ struct LinearFitOptions {
 struct LinearFitResult {
   bool ok = false;
   std::string message;
-  double stiffness_N_per_rad = 0.0;  ///< c1
+  /// The axle stiffness at the load of the data: per_load_per_rad * load_N. The fit of F / Fz
+  /// removes the load's variation along the log (speed, downforce, load transfer), so this stays
+  /// right when large slip and high load come together (turns at a different speed than straights),
+  /// where the direct fit of F mixes loads with weights that depend on the slip.
+  double stiffness_N_per_rad = 0.0;
+  double direct_stiffness_N_per_rad = 0.0;  ///< c1 of the fit of F itself
   double ci95_low = 0.0, ci95_high = 0.0, standard_error = 0.0;
   double cubic_N_per_rad3 = 0.0;
   /// The same fit of F / Fz: the per-load coefficient [1/rad] and its interval.
   double per_load_per_rad = 0.0, per_load_ci95_low = 0.0, per_load_ci95_high = 0.0;
   /// Load the stiffness applies to: weighted by the samples' share of the fit (w alpha^2) [N].
   double load_N = 0.0;
-  /// c1 of ordinary (unadjusted) least squares with the same weights, to show the EIV correction.
+  /// c1 of ordinary (unadjusted) least squares of F with the same weights, to show the EIV
+  /// correction (compare with direct_stiffness_N_per_rad).
   double ols_stiffness_N_per_rad = 0.0;
   double residual_rms_N = 0.0;
   double slip_std_rad = 0.0, slip_noise_std_rad = 0.0;

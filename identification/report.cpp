@@ -22,6 +22,7 @@ nlohmann::json AxleJson(const AxleResult& a) {
                                                {"ci95", Interval(l.per_load_ci95_low, l.per_load_ci95_high)}};
   j["load_of_data_N"] = l.load_N;
   j["cubic_coefficient_N_per_rad3"] = l.cubic_N_per_rad3;
+  j["direct_fit_stiffness_N_per_rad"] = l.direct_stiffness_N_per_rad;
   j["ordinary_least_squares_stiffness_N_per_rad"] = l.ols_stiffness_N_per_rad;
   j["small_slip_limit_rad"] = a.linear_max_slip_rad;
   j["linear_residual_rms_N"] = l.residual_rms_N;

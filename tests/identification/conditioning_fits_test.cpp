@@ -133,6 +133,7 @@ TEST(Fits, AdjustedLeastSquaresRemovesTheErrorsInVariablesAttenuation) {
     ASSERT_TRUE(r.ok) << r.message;
     const double var = 0.01 * 0.01 / 3.0;
     EXPECT_NEAR(r.ols_stiffness_N_per_rad / c1, var / (var + sigma * sigma), 0.005);
+    EXPECT_NEAR(r.direct_stiffness_N_per_rad / c1, 1.0, 0.01);
     EXPECT_NEAR(r.stiffness_N_per_rad / c1, 1.0, 0.01);
     EXPECT_LE(r.ci95_low, c1);
     EXPECT_GE(r.ci95_high, c1);

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <sstream>
+#include <string>
 
 #include "identification/identify.h"
 #include "models/vehicle_params.h"
@@ -196,6 +198,64 @@ TEST(IdentifySim, TooLittleExcitationIsReported) {
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.front.linear.ok);
   EXPECT_NE(r.front.linear.message.find("too little excitation"), std::string::npos) << r.front.linear.message;
+}
+
+}  // namespace
+}  // namespace chicane::identification
+
+namespace chicane::identification {
+namespace {
+
+TEST(IdentifySim, OtherTeamLogThroughTheExampleMapGivesTheSameStiffness) {
+  // The same simulated run written the way config/log_maps/other_team_example.yaml describes it:
+  // milliseconds with jitter, km/h, deg/s, g, steering-wheel degrees (ratio 15), vy measured 1.2 m
+  // ahead of the CoG and the accelerometer 0.3 m ahead. Read back through the map, it must give
+  // what the native log gives.
+  const models::VehicleParams p = Av24();
+  IdentifyOptions o;
+  const Limits lim = SlipLimits(p, o);
+  SimLogSpec spec;
+  SimTruth truth;
+  const LogData native = MakeSimLog(p, spec, lim.front, lim.rear, &truth);
+  const double kDeg = 180.0 / 3.14159265358979323846, g = 9.80665;
+  std::ostringstream csv;
+  csv.precision(12);
+  csv << "timestamp_ms,speed_kmh,vy_optical_kmh,gyro_z_dps,acc_x_g,acc_y_g,steering_wheel_deg,throttle_fraction,"
+         "brake_f_bar,brake_r_bar\n";
+  for (std::size_t s = 0; s < native.segment_start.size(); ++s) {
+    const std::size_t a = native.segment_start[s];
+    const std::size_t b = s + 1 < native.segment_start.size() ? native.segment_start[s + 1] : native.size();
+    for (std::size_t i = a; i < b; ++i) {
+      // Yaw acceleration for the accelerometer lever arm: central difference of the true yaw rate.
+      const std::size_t i0 = i > a ? i - 1 : i, i1 = i + 1 < b ? i + 1 : i;
+      const double r_dot = (native.yaw_rate_radps[i1] - native.yaw_rate_radps[i0]) / (native.t_s[i1] - native.t_s[i0]);
+      // Jitter: each row's time moves by up to +-2 ms, the values are those at the moved time
+      // (linear interpolation between neighbours), so the rows are truly non-uniform.
+      const double jitter = 0.002 * std::sin(1.7 * static_cast<double>(i));
+      const std::size_t j = jitter >= 0.0 ? i1 : i0;
+      const double w = std::abs(jitter) / std::max(1e-9, std::abs(native.t_s[j] - native.t_s[i]));
+      auto at = [&](const std::vector<double>& v) { return v[i] + (j == i ? 0.0 : w * (v[j] - v[i])); };
+      csv << 1e3 * (native.t_s[i] + jitter) << ',' << 3.6 * at(native.vx_mps) << ','
+          << 3.6 * (at(native.vy_mps) + at(native.yaw_rate_radps) * 1.2) << ',' << kDeg * at(native.yaw_rate_radps)
+          << ',' << at(native.ax_mps2) / g << ',' << (at(native.ay_mps2) + r_dot * 0.3) / g << ','
+          << kDeg * 15.0 * at(native.steer_rad) << ',' << at(native.throttle_pct) / 100.0 << ','
+          << at(native.brake_front_kPa) / 100.0 << ',' << at(native.brake_rear_kPa) / 100.0 << '\n';
+    }
+  }
+  const ColumnMap map = LoadColumnMap(std::string(CHICANE_SOURCE_DIR) + "/config/log_maps/other_team_example.yaml");
+  const LogData other = ReadLogCsvFromString(csv.str(), "other_team.csv", map);
+  ASSERT_EQ(other.segment_start.size(), native.segment_start.size());
+  const IdentificationResult rn = Identify(native, p, o);
+  const IdentificationResult ro = Identify(other, p, o);
+  ASSERT_TRUE(rn.ok && ro.ok) << ro.message;
+  EXPECT_NEAR(ro.front.linear.stiffness_N_per_rad / rn.front.linear.stiffness_N_per_rad, 1.0, 0.003);
+  EXPECT_NEAR(ro.rear.linear.stiffness_N_per_rad / rn.rear.linear.stiffness_N_per_rad, 1.0, 0.003);
+  EXPECT_NEAR(ro.front.linear.stiffness_N_per_rad / truth.stiffness_front_N_per_rad, 1.0, 0.005);
+  EXPECT_NEAR(ro.rear.linear.stiffness_N_per_rad / truth.stiffness_rear_N_per_rad, 1.0, 0.005);
+  // The report says what was assumed.
+  int assumptions = 0;
+  for (const auto& i : ro.issues) assumptions += i.kind == "assumption";
+  EXPECT_GE(assumptions, 2);
 }
 
 }  // namespace

@@ -89,49 +89,82 @@ bool SegmentsIntersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& 
   return false;
 }
 
+/// Segment boxes sorted by their left edge; a sweep in x then only pairs segments whose x ranges
+/// overlap, instead of all n^2 pairs.
+struct SortedBoxes {
+  std::vector<Box> box;
+  std::vector<int> order;  ///< segment indices by box x0
+};
+SortedBoxes SortBoxes(const Polyline& p, bool closed) {
+  const int n = static_cast<int>(p.size());
+  const int m = NumSegments(p, closed);
+  SortedBoxes s;
+  s.box.resize(static_cast<std::size_t>(std::max(m, 0)));
+  s.order.resize(static_cast<std::size_t>(std::max(m, 0)));
+  for (int i = 0; i < m; ++i) {
+    s.box[static_cast<std::size_t>(i)] =
+        SegmentBox(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(WrapIndex(i + 1, n))]);
+    s.order[static_cast<std::size_t>(i)] = i;
+  }
+  std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+    return s.box[static_cast<std::size_t>(a)].x0 < s.box[static_cast<std::size_t>(b)].x0;
+  });
+  return s;
+}
+
 Crossing FindSelfCrossing(const Polyline& p, bool closed) {
   const int n = static_cast<int>(p.size());
   const int m = NumSegments(p, closed);
-  std::vector<Box> boxes(static_cast<std::size_t>(std::max(m, 0)));
-  for (int i = 0; i < m; ++i) {
-    boxes[static_cast<std::size_t>(i)] =
-        SegmentBox(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(WrapIndex(i + 1, n))]);
-  }
-  for (int i = 0; i < m; ++i) {
-    for (int j = i + 2; j < m; ++j) {
+  const SortedBoxes sb = SortBoxes(p, closed);
+  Crossing best;
+  for (std::size_t a = 0; a < sb.order.size(); ++a) {
+    const int i0 = sb.order[a];
+    const Box& bi = sb.box[static_cast<std::size_t>(i0)];
+    for (std::size_t b = a + 1; b < sb.order.size(); ++b) {
+      const int j0 = sb.order[b];
+      const Box& bj = sb.box[static_cast<std::size_t>(j0)];
+      if (bj.x0 > bi.x1) break;
+      const int i = std::min(i0, j0), j = std::max(i0, j0);
+      if (j - i < 2) continue;                      // adjacent segments share a vertex
       if (closed && i == 0 && j == m - 1) continue;  // adjacent through the closing vertex
-      if (!Overlap(boxes[static_cast<std::size_t>(i)], boxes[static_cast<std::size_t>(j)])) continue;
+      if (!Overlap(bi, bj)) continue;
       if (SegmentsIntersect(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(WrapIndex(i + 1, n))],
                             p[static_cast<std::size_t>(j)], p[static_cast<std::size_t>(WrapIndex(j + 1, n))])) {
-        return {i, j};
+        if (!best.found() || i < best.first || (i == best.first && j < best.second)) best = {i, j};
       }
     }
   }
-  return {};
+  return best;  // the first crossing in the polyline's order, for stable messages
 }
 
 Crossing FindMutualCrossing(const Polyline& a, const Polyline& b, bool closed) {
   const int na = static_cast<int>(a.size());
   const int nb = static_cast<int>(b.size());
-  const int ma = NumSegments(a, closed);
-  const int mb = NumSegments(b, closed);
-  std::vector<Box> bb(static_cast<std::size_t>(std::max(mb, 0)));
-  for (int j = 0; j < mb; ++j) {
-    bb[static_cast<std::size_t>(j)] =
-        SegmentBox(b[static_cast<std::size_t>(j)], b[static_cast<std::size_t>(WrapIndex(j + 1, nb))]);
+  const SortedBoxes sa = SortBoxes(a, closed);
+  const SortedBoxes sb = SortBoxes(b, closed);
+  // A box of b overlapping [x0, x1] in x has its x0 in [x0 - (widest b box), x1].
+  double widest = 0.0;
+  std::vector<double> x0s;
+  x0s.reserve(sb.order.size());
+  for (int j : sb.order) {
+    const Box& bj = sb.box[static_cast<std::size_t>(j)];
+    widest = std::max(widest, bj.x1 - bj.x0);
+    x0s.push_back(bj.x0);
   }
-  for (int i = 0; i < ma; ++i) {
-    const Vec2& a0 = a[static_cast<std::size_t>(i)];
-    const Vec2& a1 = a[static_cast<std::size_t>(WrapIndex(i + 1, na))];
-    const Box ba = SegmentBox(a0, a1);
-    for (int j = 0; j < mb; ++j) {
-      if (!Overlap(ba, bb[static_cast<std::size_t>(j)])) continue;
-      if (SegmentsIntersect(a0, a1, b[static_cast<std::size_t>(j)], b[static_cast<std::size_t>(WrapIndex(j + 1, nb))])) {
-        return {i, j};
+  Crossing best;
+  for (int i : sa.order) {
+    const Box& bi = sa.box[static_cast<std::size_t>(i)];
+    const auto first = std::lower_bound(x0s.begin(), x0s.end(), bi.x0 - widest);
+    for (auto it = first; it != x0s.end() && *it <= bi.x1; ++it) {
+      const int j = sb.order[static_cast<std::size_t>(it - x0s.begin())];
+      if (!Overlap(bi, sb.box[static_cast<std::size_t>(j)])) continue;
+      if (SegmentsIntersect(a[static_cast<std::size_t>(i)], a[static_cast<std::size_t>(WrapIndex(i + 1, na))],
+                            b[static_cast<std::size_t>(j)], b[static_cast<std::size_t>(WrapIndex(j + 1, nb))])) {
+        if (!best.found() || i < best.first || (i == best.first && j < best.second)) best = {i, j};
       }
     }
   }
-  return {};
+  return best;
 }
 
 double DistanceToPolyline(const Vec2& q, const Polyline& p, bool closed) {
@@ -152,7 +185,8 @@ double RayPolylineHit(const Vec2& origin, const Vec2& dir, const Polyline& p, bo
     const Vec2& a = p[static_cast<std::size_t>(i)];
     const Vec2& b = p[static_cast<std::size_t>(WrapIndex(i + 1, n))];
     const Vec2 e = b - a;
-    if ((a - origin).norm() > reach + e.norm()) continue;
+    const double lim = reach + std::abs(e.x()) + std::abs(e.y());  // >= reach + |e|
+    if ((a - origin).squaredNorm() > lim * lim) continue;
     // origin + t dir = a + u e  ->  [dir, -e] [t; u] = a - origin
     const double det = Cross(dir, -e);
     if (std::abs(det) < 1e-14) continue;

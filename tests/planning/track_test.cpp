@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -247,6 +248,49 @@ TEST(TrackTest, RejectsKmlBadCoordinateWithLine) {
   const std::size_t at = text.find("-86.2327380369,39.7950537356");  // line 11 of the file
   text.replace(at, 14, "-86.23x7380369");
   ExpectError([&] { LoadKmlFromString(text, "bad.kml"); }, {"bad.kml:11:", "not a finite number"});
+}
+
+TEST(TrackTest, SweepCrossingSearchAgreesWithAllPairs) {
+  // The crossing searches prune by sorted bounding boxes; compare with the plain n^2 loop.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> step(0.0, 10.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Polyline a, b;
+    Vec2 pa(0.0, 0.0), pb(step(rng), step(rng));
+    for (int i = 0; i < 12; ++i) {
+      pa += Vec2(step(rng), step(rng));
+      pb += Vec2(step(rng), step(rng));
+      a.push_back(pa);
+      b.push_back(pb);
+    }
+    const bool closed = trial % 2 == 0;
+    const int n = 12, m = closed ? 12 : 11;
+    Crossing self;
+    for (int i = 0; i < m && !self.found(); ++i) {
+      for (int j = i + 2; j < m; ++j) {
+        if (closed && i == 0 && j == m - 1) continue;
+        if (SegmentsIntersect(a[i], a[(i + 1) % n], a[j], a[(j + 1) % n])) {
+          self = {i, j};
+          break;
+        }
+      }
+    }
+    const Crossing got = FindSelfCrossing(a, closed);
+    EXPECT_EQ(got.first, self.first) << trial;
+    EXPECT_EQ(got.second, self.second) << trial;
+    Crossing mutual;
+    for (int i = 0; i < m && !mutual.found(); ++i) {
+      for (int j = 0; j < m; ++j) {
+        if (SegmentsIntersect(a[i], a[(i + 1) % n], b[j], b[(j + 1) % n])) {
+          mutual = {i, j};
+          break;
+        }
+      }
+    }
+    const Crossing gm = FindMutualCrossing(a, b, closed);
+    EXPECT_EQ(gm.first, mutual.first) << trial;
+    EXPECT_EQ(gm.second, mutual.second) << trial;
+  }
 }
 
 TEST(TrackTest, TurnBankingFollowsCurvatureSign) {

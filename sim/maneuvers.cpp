@@ -251,11 +251,12 @@ ManeuverResult RunManeuver(const models::VehicleParams& params, const ManeuverOp
       const ThrottleMap map(params, vx, plant.gearbox().engaged_gear);
       const double ff = map.ThrottleFor(y.drag_force_N + y.rolling_resistance_N);
       const double e = o.speed_mps - vx;
-      double u = ff + kp * e + ki * (speed_integral + e * dt);
-      const bool saturated = (u > 100.0 && e > 0.0) || (u < -100.0 && e < 0.0);
+      // PI with conditional integration: the integral grows only while the output is not
+      // saturated in the direction of the error (anti-windup).
+      const double trial = ff + kp * e + ki * (speed_integral + e * dt);
+      const bool saturated = (trial > 100.0 && e > 0.0) || (trial < -100.0 && e < 0.0);
       if (!saturated) speed_integral += e * dt;
-      u = ff + kp * e + ki * speed_integral;
-      u = std::clamp(u, -100.0, 100.0);
+      const double u = std::clamp(ff + kp * e + ki * speed_integral, -100.0, 100.0);
       cmd.throttle_cmd_pct = std::max(u, 0.0);
       const double brake = u < 0.0 ? -u * o.brake_kPa_per_pct : 0.0;
       cmd.brake_front_cmd_kPa = cmd.brake_rear_cmd_kPa = brake;

@@ -3,6 +3,7 @@
 // closed form under quadratic drag, straight-line acceleration vs the power/resistance balance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -245,6 +246,50 @@ TEST(StepSteerManeuverTest, ReachesTheSteadyStateOfTheSameSteering) {
   // The response starts after the 0.04 s dead time and the steering lag: not instantaneous.
   EXPECT_GT(step.yaw_rate_response_time_s, 0.1);
   EXPECT_LT(step.yaw_rate_response_time_s, 1.0);
+}
+
+TEST(SteeringExcitationTest, RampAndSweepCommandTheDocumentedSignals) {
+  const models::VehicleParams p = Av24();
+  ManeuverOptions o;
+  o.type = ManeuverType::kRampSteer;
+  o.speed_mps = 30.0;
+  o.steer_rad = -0.03;
+  o.ramp_rate_radps = 0.01;
+  const ManeuverResult ramp = RunManeuver(p, o);
+  ASSERT_TRUE(ramp.ok) << ramp.message;
+  EXPECT_NEAR(ramp.simulated_s, o.step_time_s + 3.0 + 5.0, 1e-9);  // default: ramp time + 5 s
+  for (const SeriesRow& row : ramp.series) {
+    const double expected = -std::min(0.03, 0.01 * std::max(0.0, row.t_s - o.step_time_s));
+    ASSERT_NEAR(row.steer_cmd_rad, expected, 1e-12) << row.t_s;
+    ASSERT_NEAR(row.vx_mps, 30.0, 0.3) << row.t_s;  // the speed hold works while cornering
+  }
+  EXPECT_LT(ramp.yaw_rate_radps, 0.0);  // steering right turns right
+
+  o.type = ManeuverType::kSineSweep;
+  o.duration_s = 21.0;
+  o.sine_amplitude_rad = 0.005;
+  o.sine_start_hz = 0.2;
+  o.sine_end_hz = 2.2;
+  const ManeuverResult sweep = RunManeuver(p, o);
+  ASSERT_TRUE(sweep.ok);
+  // Instantaneous frequency f(tau) = f0 + (f1 - f0) tau / T: count zero crossings of the command
+  // over the first and the last two seconds (two per period).
+  auto crossings = [&](double t0, double t1) {
+    int n = 0;
+    for (std::size_t i = 1; i < sweep.series.size(); ++i) {
+      const SeriesRow& a = sweep.series[i - 1];
+      const SeriesRow& b = sweep.series[i];
+      if (a.t_s >= t0 && b.t_s <= t1 && a.t_s > o.step_time_s && (a.steer_cmd_rad < 0.0) != (b.steer_cmd_rad < 0.0)) ++n;
+    }
+    return n;
+  };
+  const double T = 20.0;  // sweep span: duration - step_time
+  const double f_early = 0.2 + 2.0 * 1.0 / T, f_late = 0.2 + 2.0 * 19.0 / T;  // mean over each window
+  EXPECT_NEAR(crossings(1.0, 3.0), 2.0 * 2.0 * f_early, 1.0);
+  EXPECT_NEAR(crossings(19.0, 21.0), 2.0 * 2.0 * f_late, 1.0);
+  double peak = 0.0;
+  for (const SeriesRow& row : sweep.series) peak = std::max(peak, std::abs(row.steer_cmd_rad));
+  EXPECT_NEAR(peak, 0.005, 1e-4);
 }
 
 TEST(ManeuverOptionsTest, ValidationAndParsing) {

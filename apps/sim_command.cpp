@@ -59,6 +59,10 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   opt.log_rate_hz = o.log_rate_hz;
   opt.max_time_s = o.max_time_s;
   opt.start_speed_mps = o.start_speed_mps;
+  if (o.actuation == "raptor") opt.actuation = sim::ActuationPath::kRaptor;
+  else if (o.actuation == "direct") opt.actuation = sim::ActuationPath::kDirect;
+  else throw std::runtime_error("sim: --actuation '" + o.actuation + "': expected raptor or direct");
+  opt.can_config_file = o.can_config_file;
   opt.supervisor = control::LoadSupervisorOptions(o.supervisor_file.empty() ? control::DefaultSupervisorFile() : o.supervisor_file);
   if (!o.localization_loss.empty() && !control::ParseLocalizationLossPolicy(o.localization_loss, &opt.supervisor.localization_loss))
     throw std::runtime_error("sim: --localization-loss '" + o.localization_loss + "': expected controlled_stop or brake_hold_steering");
@@ -91,6 +95,10 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   j["laps_requested"] = s.laps_requested;
   j["localization_loss_policy"] = control::ToString(opt.supervisor.localization_loss);
   j["faults"] = s.faults;
+  j["actuation"] = s.actuation;
+  j["raptor_emergency_t_s"] = Num(s.raptor_emergency_t_s);
+  j["raptor_emergency_reason"] = s.raptor_emergency_reason;
+  j["final_raptor_sys_state"] = s.final_raptor_sys_state;
   nlohmann::json laps = nlohmann::json::array();
   for (const sim::LapResult& l : s.laps) {
     nlohmann::json lj = MetricsJson(l.metrics);

@@ -31,6 +31,8 @@ struct SimCommandOptions {
   double steering_dead_time_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN = sim file
   double brake_dead_time_s = std::numeric_limits<double>::quiet_NaN();     ///< NaN = sim file
   bool noise = true;               ///< false: all sensor noise off
+  std::string actuation = "raptor";  ///< raptor (CAN frames through the Raptor emulator) | direct
+  std::string can_config_file;     ///< "" = config/can/raptor_v14.yaml
 };
 
 /// Runs the simulation, writes the files and prints a short report to `out`. Returns 0 when the

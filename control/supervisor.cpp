@@ -54,6 +54,7 @@ const char* ToString(SafetyEventKind k) {
     case SafetyEventKind::kVehicleFlagPurple: return "vehicle_flag_purple";
     case SafetyEventKind::kVehicleFlagCleared: return "vehicle_flag_cleared";
     case SafetyEventKind::kStandstill: return "standstill";
+    case SafetyEventKind::kActuatorEmergency: return "actuator_emergency";
   }
   return "unknown";
 }
@@ -112,6 +113,7 @@ void Supervisor::Reset() noexcept {
   stop_speed_cap_mps_ = 0.0;
   last_command_ = Command{};
   loc_lost_ = path_lost_ = joy_lost_ = override_ = xte_over_ = controller_failed_ = controller_stop_ = false;
+  actuator_emergency_ = false;
   track_flag_ = TrackFlag::kGreen;
   vehicle_flag_ = VehicleFlag::kNone;
   nearest_ = -1;
@@ -242,6 +244,13 @@ SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::S
     Record(t, override_on ? SafetyEventKind::kJoystickOverrideOn : SafetyEventKind::kJoystickOverrideOff,
            override_on ? SafetyAction::kJoystickCommand : SafetyAction::kNone, state_);
   }
+  if (in.actuator_emergency && !actuator_emergency_) {
+    fault_latched_ = true;
+    Record(t, SafetyEventKind::kActuatorEmergency,
+           state_ == SupervisorState::kEmergency ? SafetyAction::kNone : SafetyAction::kBrakeHoldSteering,
+           SupervisorState::kEmergency);
+  }
+  actuator_emergency_ = in.actuator_emergency;
   loc_lost_ = loc_lost;
   path_lost_ = path_lost;
   joy_lost_ = joy_lost;

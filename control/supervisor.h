@@ -22,6 +22,7 @@
 //     red -> coordinated stop; vehicle black or checkered -> coordinated stop, purple -> emergency.
 //     Flag stops end when the flag returns to green; fault stops are latched until Reset().
 //   - coordinated stop at speed below standstill_speed_mps -> controlled shutdown (brake held).
+//   - the drive-by-wire unit reports its emergency shutdown -> emergency.
 //   - joystick override (heartbeat fresh): steering from the joystick, throttle 0, brake the larger
 //     of the joystick's and the state's, in every state.
 // Friction ellipse of the stop: with a_y = max(|measured a_y|, v^2 |kappa of the path here|),
@@ -71,6 +72,7 @@ enum class SafetyEventKind : std::uint8_t {
   kVehicleFlagPurple,
   kVehicleFlagCleared,
   kStandstill,
+  kActuatorEmergency,  ///< the drive-by-wire unit reports its own emergency shutdown
 };
 const char* ToString(SafetyEventKind k);
 
@@ -132,6 +134,9 @@ struct SupervisorInput {
   JoystickInput joystick;
   TrackFlag track_flag = TrackFlag::kGreen;
   VehicleFlag vehicle_flag = VehicleFlag::kNone;
+  /// The Raptor reports an emergency shutdown (sys_state 16): the car is braking at its maximum
+  /// with steering held whatever we send; the supervisor mirrors it (emergency).
+  bool actuator_emergency = false;
 };
 
 struct SupervisorOutput {
@@ -197,7 +202,7 @@ class Supervisor {
   Command last_command_;
   // Edge detection of the monitored conditions.
   bool loc_lost_ = false, path_lost_ = false, joy_lost_ = false, override_ = false, xte_over_ = false;
-  bool controller_failed_ = false, controller_stop_ = false;
+  bool controller_failed_ = false, controller_stop_ = false, actuator_emergency_ = false;
   TrackFlag track_flag_ = TrackFlag::kGreen;
   VehicleFlag vehicle_flag_ = VehicleFlag::kNone;
 };

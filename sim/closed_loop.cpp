@@ -10,10 +10,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "actuation/raptor_config.h"
+#include "actuation/raptor_interface.h"
 #include "models/powertrain.h"
 #include "models/single_track.h"
 #include "planning/geometry.h"
 #include "sim/plant.h"
+#include "sim/raptor_emulator.h"
 #include "sim/scheduler.h"
 
 namespace chicane::sim {
@@ -32,6 +35,7 @@ constexpr FaultName kFaultNames[] = {
     {FaultKind::kYellowFlag, "yellow-flag"},             {FaultKind::kRedFlag, "red-flag"},
     {FaultKind::kGreenFlag, "green-flag"},               {FaultKind::kPurpleFlag, "purple-flag"},
     {FaultKind::kBlackFlag, "black-flag"},               {FaultKind::kCheckeredFlag, "checkered-flag"},
+    {FaultKind::kStackFreeze, "stack-freeze"},
 };
 
 /// Windowed projection of a point on a closed polyline: the nearest segment near the previous
@@ -170,6 +174,8 @@ PlantStatus ApplyCommand(const control::Command& c, Plant* plant) noexcept {
 
 }  // namespace
 
+const char* ToString(ActuationPath a) { return a == ActuationPath::kRaptor ? "raptor" : "direct"; }
+
 const char* ToString(FaultKind k) {
   for (const auto& f : kFaultNames)
     if (f.kind == k) return f.name;
@@ -242,6 +248,9 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
   if (!rate_ok(log_rate_hz, 1.0)) return fail("log_rate_hz: outside [1, 1000]");
   if (!(stopped_linger_s >= 0.0) || !(left_track_linger_s >= 0.0)) return fail("linger times must be >= 0");
   if (!std::isfinite(override_steer_rad) || !(override_brake_kPa >= 0.0)) return fail("override_*: bad value");
+  if (!(raptor_heartbeat_timeout_s > 0.0 && raptor_heartbeat_timeout_s <= 10.0))
+    return fail("raptor_heartbeat_timeout_s: outside (0, 10]");
+  if (!(raptor_pre_roll_s >= 1.0 && raptor_pre_roll_s <= 120.0)) return fail("raptor_pre_roll_s: outside [1, 120]");
   if (!(gnss_position_gain > 0.0 && gnss_position_gain <= 1.0) || !(gnss_heading_gain > 0.0 && gnss_heading_gain <= 1.0))
     return fail("gnss_*_gain: outside (0, 1]");
   std::string why;
@@ -258,7 +267,7 @@ const std::vector<std::string>& LogColumns() {
       "wheel_speed_rl_mps", "wheel_speed_rr_mps", "est_x_m", "est_y_m", "est_psi_rad", "est_vx_mps",
       "dead_reckoned", "s_m", "lap", "v_ref_mps", "cross_track_error_m", "heading_error_rad", "speed_error_mps",
       "bank_rad", "slip_angle_front_rad", "slip_angle_rear_rad", "supervisor_state", "joystick_override",
-      "localization_ok", "path_ok", "using_stop_path", "left_track"};
+      "localization_ok", "path_ok", "using_stop_path", "left_track", "raptor_sys_state"};
   return k;
 }
 
@@ -279,7 +288,7 @@ void WriteLogCsv(const std::vector<LogRow>& rows, const std::string& path) {
       << r.cross_track_error_m << ',' << r.heading_error_rad << ',' << r.speed_error_mps << ',' << r.bank_rad
       << ',' << r.slip_angle_front_rad << ',' << r.slip_angle_rear_rad << ',' << r.supervisor_state << ','
       << r.joystick_override << ',' << r.localization_ok << ',' << r.path_ok << ',' << r.using_stop_path << ','
-      << r.left_track << '\n';
+      << r.left_track << ',' << r.raptor_sys_state << '\n';
   }
   if (!f) throw std::runtime_error(path + ": write failed");
 }
@@ -337,7 +346,10 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   estimation::DeadReckoner dr(o.dead_reckoning);
   const double control_dt = setup.sim.controller_period_s();
   SimConfig simcfg = setup.sim;
-  simcfg.plant.min_command_period_s = std::min(simcfg.plant.min_command_period_s, control_dt);
+  const bool raptor_path = o.actuation == ActuationPath::kRaptor;
+  constexpr double kRaptorDt = 0.01;  // the emulator's step: its reports are due every 10 ms
+  simcfg.plant.min_command_period_s =
+      std::min(simcfg.plant.min_command_period_s, raptor_path ? kRaptorDt : control_dt);
   Plant plant(pv, simcfg.plant);
   const auto steps = static_cast<std::size_t>(max_time / control_dt) + 16;
   TimedController controller(controller_in, steps);
@@ -375,6 +387,104 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   }
   plant.Reset(x0, gear0, 0.0);
   plant.SetRoad(models::Road<double>{p0.bank_rad, 1.0});
+
+  // The CAN path: the autonomy side's Raptor interface and the emulated Raptor.
+  struct RaptorPath {
+    actuation::RaptorCanConfig config;
+    actuation::RaptorInterface iface;
+    RaptorEmulator emulator;
+    std::vector<actuation::CanFrame> cmd_frames, rep_frames;
+    std::size_t pending = 0;  ///< command frames waiting for the emulator's next step
+    RaceControlInput rc;
+    RaptorEmulator::StepResult last;
+    RaptorPath(actuation::RaptorCanConfig c, const actuation::RaptorInterfaceOptions& io, const RaptorEmulatorOptions& eo)
+        : config(std::move(c)), iface(config, io), emulator(config, eo) {
+      cmd_frames.resize(iface.frames_per_cycle());
+      rep_frames.resize(emulator.max_frames_per_step());
+    }
+  };
+  std::unique_ptr<RaptorPath> raptor;
+  if (raptor_path) {
+    actuation::RaptorInterfaceOptions io;
+    io.steering_ratio = setup.controller_vehicle.steering_ratio;
+    RaptorEmulatorOptions eo;
+    eo.steering_ratio = pv.steering_ratio;
+    eo.heartbeat_timeout_s = o.raptor_heartbeat_timeout_s;
+    eo.emergency_brake_kPa = o.supervisor.emergency_brake_kPa;
+    const std::string can_file =
+        o.can_config_file.empty() ? models::SourceDir() + "/config/can/raptor_v14.yaml" : o.can_config_file;
+    raptor = std::make_unique<RaptorPath>(actuation::LoadRaptorCanConfig(can_file), io, eo);
+  }
+  auto plant_feedback = [&](const PlantStepResult& r, const SensorSamples& s) {
+    RaptorPlantFeedback f;
+    f.wheel_speed_FL_mps = s.wheel_speed.fl_mps;
+    f.wheel_speed_FR_mps = s.wheel_speed.fr_mps;
+    f.wheel_speed_RL_mps = s.wheel_speed.rl_mps;
+    f.wheel_speed_RR_mps = s.wheel_speed.rr_mps;
+    f.vehicle_speed_mps = r.state[models::kVx];
+    f.steering_road_wheel_rad = r.state[models::kSteer];
+    f.brake_front_kPa = r.state[models::kBrakeFront];
+    f.brake_rear_kPa = r.state[models::kBrakeRear];
+    f.throttle_pct = r.state[models::kThrottle];
+    f.engine_speed_rpm = r.outputs.engine_speed_rpm;
+    f.gear = plant.gearbox().engaged_gear;
+    f.shifting = plant.gearbox().shifting();
+    return f;
+  };
+  // One emulator step at t with the pending command frames; reports go back to the interface.
+  auto raptor_step = [&](double t, const RaptorPlantFeedback& fb) {
+    RaptorPath& rp = *raptor;
+    rp.emulator.SetRaceControl(rp.rc);
+    rp.last = rp.emulator.Step(t, std::span<const actuation::CanFrame>(rp.cmd_frames.data(), rp.pending), fb,
+                               std::span<actuation::CanFrame>(rp.rep_frames.data(), rp.rep_frames.size()));
+    rp.pending = 0;
+    for (std::size_t i = 0; i < rp.last.frames; ++i) rp.iface.OnFrame(rp.rep_frames[i]);
+  };
+  auto raptor_send = [&](double t, const control::Command& c) {
+    RaptorPath& rp = *raptor;
+    actuation::RaptorCommand rc;
+    rc.steering_road_wheel_rad = c.steer_rad;
+    rc.throttle_pct = c.throttle_pct;
+    rc.brake_front_kPa = c.brake_front_kPa;
+    rc.brake_rear_kPa = c.brake_rear_kPa;
+    rc.gear = c.gear;
+    rp.iface.SetCommand(rc);
+    rp.pending = rp.iface.EncodeCycle(t, std::span<actuation::CanFrame>(rp.cmd_frames.data(), rp.cmd_frames.size())).frames;
+  };
+  if (raptor) {  // start-up: red -> orange -> yellow -> green as the ct_state needs them, plant frozen
+    RaptorPath& rp = *raptor;
+    const actuation::FlagNumbering& fl = rp.config.flags;
+    rp.rc.track_flag = fl.track_red;
+    rp.rc.vehicle_flag = fl.vehicle_none;
+    // The frozen car as the Raptor sees it (no sensor samples are taken: the run's first ones are
+    // due at t = 0).
+    RaptorPlantFeedback fb;
+    fb.wheel_speed_FL_mps = fb.wheel_speed_FR_mps = fb.wheel_speed_RL_mps = fb.wheel_speed_RR_mps = v0;
+    fb.vehicle_speed_mps = v0;
+    fb.steering_road_wheel_rad = x0[models::kSteer];
+    fb.throttle_pct = x0[models::kThrottle];
+    fb.engine_speed_rpm = models::EngineSpeedRpm(pv, v0, gear0);
+    fb.gear = gear0;
+    control::Command hold;
+    hold.steer_rad = x0[models::kSteer];
+    hold.gear = gear0;
+    const auto n = static_cast<int>(std::lround(o.raptor_pre_roll_s / kRaptorDt));
+    for (int k = n; k >= 1; --k) {
+      const double t = -kRaptorDt * k;
+      const actuation::CtState ct = rp.iface.ct_state();
+      if (ct == actuation::CtState::kCrankReady) rp.rc.track_flag = fl.track_orange;
+      if (ct == actuation::CtState::kInitDriving && rp.emulator.sys_state() == actuation::SysState::kDriving)
+        rp.rc.track_flag = fl.track_yellow;
+      if (ct == actuation::CtState::kCaution) rp.rc.track_flag = fl.track_green;
+      const bool driving = ct == actuation::CtState::kNominalRace && rp.emulator.sys_state() == actuation::SysState::kDriving;
+      hold.throttle_pct = driving ? x0[models::kThrottle] : 0.0;
+      if (k % 2 == 0) raptor_send(t, hold);
+      raptor_step(t, fb);
+    }
+    if (rp.iface.ct_state() != actuation::CtState::kNominalRace || rp.emulator.sys_state() != actuation::SysState::kDriving)
+      throw std::runtime_error(std::string("Raptor start-up did not reach nominal race / driving in ") +
+                               std::to_string(o.raptor_pre_roll_s) + " s (raise raptor_pre_roll_s)");
+  }
 
   ClosedLoopSummary sum;
   sum.controller = controller.name();
@@ -497,7 +607,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
 
   sched.Add("planner", 1.0 / o.planner_rate_hz, [&](double t) {
     if (!have_fix) return true;
-    if (fault_active(FaultKind::kPathStall, t)) return true;
+    if (fault_active(FaultKind::kPathStall, t) || fault_active(FaultKind::kStackFreeze, t)) return true;
     estimate_at(t);
     flags_at(t);
     planning::PlannerInput in;
@@ -521,6 +631,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
 
   sched.Add("control", control_dt, [&](double t) {
     if (!have_fix) return true;
+    if (fault_active(FaultKind::kStackFreeze, t)) return true;  // nothing leaves the computer
     estimate_at(t);
     flags_at(t);
     control::SupervisorInput in;
@@ -535,7 +646,16 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       in.joystick.steer_rad = o.override_steer_rad;
       in.joystick.brake_kPa = o.override_brake_kPa;
     }
+    if (raptor) {
+      const actuation::ExecutionStatus es = raptor->iface.execution_check().status;
+      in.actuator_emergency = es == actuation::ExecutionStatus::kRaptorEmergency;
+    }
     sup_out = supervisor.Step(in, est, live_path, &controller, &cmd);
+    if (raptor) {
+      raptor->iface.SetOperatorShutdownRequest(supervisor.state() == control::SupervisorState::kControlledShutdown);
+      raptor_send(t, cmd);
+      return true;
+    }
     const PlantStatus ps = ApplyCommand(cmd, &plant);
     if (!ps.ok() && ps.code != PlantCode::kCommandBufferFull) {
       plant_status = ps;
@@ -543,6 +663,38 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     }
     return true;
   });
+
+  if (raptor) {
+    sched.Add("raptor", kRaptorDt, [&](double t) {
+      RaptorPath& rp = *raptor;
+      const actuation::FlagNumbering& fl = rp.config.flags;
+      rp.rc.track_flag = flag == control::TrackFlag::kYellow ? fl.track_yellow
+                         : flag == control::TrackFlag::kRed  ? fl.track_red
+                                                             : fl.track_green;
+      rp.rc.vehicle_flag = vflag == control::VehicleFlag::kBlack       ? fl.vehicle_black
+                           : vflag == control::VehicleFlag::kCheckered ? fl.vehicle_checkered
+                           : vflag == control::VehicleFlag::kPurple    ? fl.vehicle_purple
+                                                                       : fl.vehicle_none;
+      raptor_step(t, plant_feedback(last, held));
+      if (rp.last.emergency && std::isnan(sum.raptor_emergency_t_s)) {
+        sum.raptor_emergency_t_s = t;
+        sum.raptor_emergency_reason = rp.emulator.emergency_reason();
+      }
+      const RaptorActuatorOutput& a = rp.last.actuators;
+      ActuatorCommand pc;
+      pc.steer_cmd_rad = a.steering_road_wheel_rad;
+      pc.throttle_cmd_pct = a.engine_run ? a.throttle_pct : 0.0;
+      pc.brake_front_cmd_kPa = a.brake_front_kPa;
+      pc.brake_rear_cmd_kPa = a.brake_rear_kPa;
+      pc.gear_request = a.gear;
+      const PlantStatus ps = plant.SetCommand(pc);
+      if (!ps.ok() && ps.code != PlantCode::kCommandBufferFull) {
+        plant_status = ps;
+        return false;
+      }
+      return true;
+    });
+  }
 
   sched.Add("log", 1.0 / o.log_rate_hz, [&](double t) {
     const models::StateVector<double>& x = last.state;
@@ -600,7 +752,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       lap_acc.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
     }
     // Stops: distance from the first stop event to rest.
-    if ((!nominal || sup_out.joystick_override) && std::isnan(first_stop_s)) {
+    if ((!nominal || sup_out.joystick_override || (raptor && raptor->last.emergency)) && std::isnan(first_stop_s)) {
       first_stop_s = t;
       stop_x = px;
       stop_y = py;
@@ -610,7 +762,8 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     prev_x = px;
     prev_y = py;
     const bool at_rest = std::abs(vx) < 0.1;
-    if ((!nominal || sup_out.joystick_override) && at_rest) {
+    const bool raptor_stopped = raptor && raptor->emulator.sys_state() == actuation::SysState::kEmergencyShutdown;
+    if ((!nominal || sup_out.joystick_override || raptor_stopped) && at_rest) {
       if (stopped_since < 0.0) {
         stopped_since = t;
         sum.stop_distance_m = path_len_since_stop;
@@ -672,6 +825,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       r.path_ok = sup_out.path_lost ? 0 : 1;
       r.using_stop_path = sup_out.using_stop_path ? 1 : 0;
       r.left_track = sum.left_track ? 1 : 0;
+      r.raptor_sys_state = raptor ? static_cast<int>(raptor->emulator.sys_state()) : 0;
       log->push_back(r);
     }
     return !done;
@@ -691,6 +845,8 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   sum.metrics = overall.Result();
   sum.min_boundary_margin_m = min_margin;
   sum.final_state = control::ToString(supervisor.state());
+  sum.actuation = ToString(o.actuation);
+  if (raptor) sum.final_raptor_sys_state = std::to_string(static_cast<int>(raptor->emulator.sys_state()));
   sum.final_speed_mps = last.state[models::kVx];
   (void)stop_x;
   (void)stop_y;

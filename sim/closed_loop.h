@@ -14,9 +14,13 @@
 // the gyro and the rear wheel speeds to every control step. The heartbeat the supervisor watches is the time of the last fix. The body
 // lateral velocity is not measured (0 in the estimate).
 //
-// Actuation seam: the command goes straight to sim::Plant::SetCommand (road-wheel angle, %, kPa,
-// gear). The CAN path (actuation::Raptor interface, frames, the Raptor emulator) is to replace
-// ApplyCommand() in closed_loop.cpp when it offers a synchronous API; see docs/notes/issue-4.md.
+// Actuation: kRaptor (default) sends the command as on the car: actuation::RaptorInterface
+// (clamps, steering ratio, DBC quantisation, rolling counters, ct_report heartbeat, ct_state
+// machine) -> CAN frames -> sim::RaptorEmulator (sys_state sequence, watchdog, emergency shutdown)
+// at 100 Hz -> what the Raptor applies -> plant; its report frames go back to the interface. Before
+// t = 0 a start-up pre-roll (plant frozen) runs the ct_state/sys_state sequence to nominal race /
+// driving with race control's flags red -> orange -> yellow -> green. kDirect puts the command
+// straight into sim::Plant::SetCommand.
 //
 // Metrics use the true state against the raceline (projection on its polyline): cross-track error
 // (left positive), heading error, speed error (the speed reference the controller was given minus
@@ -52,9 +56,10 @@ enum class FaultKind : std::uint8_t {
   kPurpleFlag,
   kBlackFlag,
   kCheckeredFlag,
+  kStackFreeze,       ///< the whole stack stops (the paper's middleware freeze): no commands, no heartbeat
 };
 /// "localization-loss", "path-stall", "joystick-override", "joystick-loss", "yellow-flag",
-/// "red-flag", "green-flag", "purple-flag", "black-flag", "checkered-flag".
+/// "red-flag", "green-flag", "purple-flag", "black-flag", "checkered-flag", "stack-freeze".
 const char* ToString(FaultKind k);
 
 struct Fault {
@@ -67,6 +72,9 @@ struct Fault {
 /// "joystick-override@20+3". Returns false with a message naming the problem.
 bool ParseFault(const std::string& text, Fault* out, std::string* error);
 std::string ToString(const Fault& f);
+
+enum class ActuationPath : std::uint8_t { kRaptor, kDirect };
+const char* ToString(ActuationPath a);
 
 struct ClosedLoopOptions {
   int laps = 3;  ///< laps to drive. Domain [1, 1000].
@@ -96,6 +104,13 @@ struct ClosedLoopOptions {
   double gnss_position_gain = 0.5;
   double gnss_heading_gain = 0.1;
   std::vector<Fault> faults;
+  ActuationPath actuation = ActuationPath::kRaptor;
+  /// CAN mapping of the Raptor path; "" = config/can/raptor_v14.yaml.
+  std::string can_config_file;
+  /// Raptor watchdog (no public value; the emulator's assumption) [s].
+  double raptor_heartbeat_timeout_s = 0.25;
+  /// Start-up pre-roll before t = 0 (plant frozen) [s]; must cover the Raptor's sequence (~5 s).
+  double raptor_pre_roll_s = 15.0;
   planning::OnlinePlannerOptions planner;
   control::SupervisorOptions supervisor;
   estimation::DeadReckoningOptions dead_reckoning;
@@ -121,6 +136,7 @@ struct LogRow {
   double v_ref_mps, cross_track_error_m, heading_error_rad, speed_error_mps;
   double bank_rad, slip_angle_front_rad, slip_angle_rear_rad;
   int supervisor_state;  ///< ct_state number (9 nominal, 8 caution, 10, 11, 12)
+  int raptor_sys_state;  ///< the Raptor's sys_state (9 driving, 16 emergency shutdown; 0 on the direct path)
   int joystick_override, localization_ok, path_ok, using_stop_path, left_track;
 };
 
@@ -162,6 +178,10 @@ struct ClosedLoopSummary {
   std::vector<SafetyEventRecord> safety_events;
   std::vector<std::string> faults;
   std::string final_state;  ///< supervisor state at the end
+  std::string actuation;    ///< "raptor" or "direct"
+  double raptor_emergency_t_s = std::numeric_limits<double>::quiet_NaN();  ///< the Raptor's emergency shutdown
+  std::string raptor_emergency_reason;
+  std::string final_raptor_sys_state;
   double final_speed_mps = 0.0;
   double stop_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< from the first stop event to rest
   double controller_time_p50_ms = 0.0, controller_time_p99_ms = 0.0, controller_time_max_ms = 0.0;

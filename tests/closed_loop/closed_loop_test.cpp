@@ -208,3 +208,100 @@ TEST_F(ClosedLoopTest, RedFlagStopsPurpleFlagIsAnEmergency) {
 
 }  // namespace
 }  // namespace chicane::sim
+
+namespace chicane::sim {
+namespace {
+
+TEST(ClosedLoopDeterminism, SameSeedSameRunOtherSeedOtherNoise) {
+  ClosedLoopSetup setup = LoadClosedLoopSetup({});
+  ClosedLoopOptions o;
+  o.v_max_mps = 50.0;
+  o.max_time_s = 6.0;
+  auto run = [&](std::uint64_t seed, std::vector<LogRow>* log) {
+    setup.sim.plant.seed = seed;
+    auto c = control::LoadController("pp");
+    return RunClosedLoop(setup, c.get(), o, log);
+  };
+  std::vector<LogRow> a, b, c;
+  run(7, &a);
+  run(7, &b);
+  run(8, &c);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].x_m, b[i].x_m);
+    EXPECT_EQ(a[i].steer_cmd_rad, b[i].steer_cmd_rad);
+    EXPECT_EQ(a[i].throttle_cmd_pct, b[i].throttle_cmd_pct);
+    differs = differs || a[i].est_x_m != c[i].est_x_m;
+  }
+  EXPECT_TRUE(differs);
+}
+
+}  // namespace
+}  // namespace chicane::sim
+
+namespace chicane::sim {
+namespace {
+
+ClosedLoopSummary RunWith(ActuationPath path, const std::vector<std::string>& faults, double max_time,
+                          std::vector<LogRow>* log) {
+  static const ClosedLoopSetup setup = LoadClosedLoopSetup({});
+  ClosedLoopOptions o;
+  o.v_max_mps = 56.0;
+  o.max_time_s = max_time;
+  o.actuation = path;
+  for (const std::string& f : faults) {
+    Fault fault;
+    std::string why;
+    EXPECT_TRUE(ParseFault(f, &fault, &why)) << why;
+    o.faults.push_back(fault);
+  }
+  auto c = control::LoadController("pp");
+  return RunClosedLoop(setup, c.get(), o, log);
+}
+
+TEST(ClosedLoopRaptor, CanPathDrivesLikeTheDirectPath) {
+  std::vector<LogRow> can, direct;
+  const ClosedLoopSummary a = RunWith(ActuationPath::kRaptor, {}, 10.0, &can);
+  const ClosedLoopSummary b = RunWith(ActuationPath::kDirect, {}, 10.0, &direct);
+  EXPECT_EQ(a.actuation, "raptor");
+  EXPECT_EQ(a.final_raptor_sys_state, "9");  // driving after the start-up pre-roll
+  ASSERT_EQ(can.size(), direct.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < can.size(); ++i) {
+    worst = std::max(worst, std::hypot(can[i].x_m - direct[i].x_m, can[i].y_m - direct[i].y_m));
+    EXPECT_EQ(can[i].raptor_sys_state, 9);
+  }
+  // Only the DBC's quantisation (0.5 deg steering wheel, 0.01 %, 1 kPa) separates them.
+  EXPECT_LT(worst, 0.1);
+  EXPECT_TRUE(std::isnan(a.raptor_emergency_t_s));
+}
+
+TEST(ClosedLoopRaptor, StackFreezeIsThePapersCrash) {
+  // The stack stops at 8 s in turn 1 at 56 m/s: the last ct_report counter change is at 7.98 s,
+  // the emulator's 0.25 s watchdog fires at the first 10 ms step after 8.23 s, and the Raptor's
+  // emergency shutdown (throttle 0, 1800 kPa, steering held) follows.
+  std::vector<LogRow> log;
+  const ClosedLoopSummary s = RunWith(ActuationPath::kRaptor, {"stack-freeze@8"}, 30.0, &log);
+  EXPECT_NEAR(s.raptor_emergency_t_s, 8.24, 0.011);
+  EXPECT_NE(s.raptor_emergency_reason.find("ct_report"), std::string::npos) << s.raptor_emergency_reason;
+  EXPECT_EQ(s.final_raptor_sys_state, "16");
+  double steer_at_freeze = 0.0, max_brake = 0.0;
+  for (const LogRow& r : log) {
+    if (r.t_s <= 8.0) steer_at_freeze = r.steer_cmd_rad;
+    if (r.t_s > 8.5) {
+      max_brake = std::max(max_brake, r.brake_front_kPa);
+      EXPECT_EQ(r.raptor_sys_state, 16);
+    }
+    if (r.t_s > 9.0) {
+      EXPECT_LT(r.throttle_pct, 0.5);  // the engine's 0.1 s throttle lag: 7 time constants later
+    }
+  }
+  EXPECT_GT(max_brake, 1700.0);
+  EXPECT_NEAR(log.back().steer_rad, steer_at_freeze, 0.002);  // the steering stayed where it was
+  EXPECT_LT(std::abs(s.final_speed_mps), 0.5);
+}
+
+}  // namespace
+}  // namespace chicane::sim

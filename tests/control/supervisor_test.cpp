@@ -11,10 +11,19 @@
 #include "control/supervisor_config.h"
 #include "path_fixtures.h"
 
-// Counts heap allocations so a test can show that Step() makes none.
+// Counts heap allocations so a test can show that Step() makes none. Not under AddressSanitizer,
+// which owns operator new itself (the test is skipped there).
+#if defined(__SANITIZE_ADDRESS__)
+#define CHICANE_COUNT_ALLOCATIONS 0
+#else
+#define CHICANE_COUNT_ALLOCATIONS 1
+#endif
 namespace {
 std::atomic<long> g_allocations{0};
 }
+#if CHICANE_COUNT_ALLOCATIONS
+// The replacement pairs malloc with free on purpose; GCC cannot see that once it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -22,6 +31,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace chicane::control {
 namespace {
@@ -261,6 +271,7 @@ TEST_F(SupervisorTest, StandstillEndsTheStopInControlledShutdown) {
 }
 
 TEST_F(SupervisorTest, StepAllocatesNothing) {
+  if (!CHICANE_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   StepAt(0.0);
   const long before = g_allocations.load();
   for (int k = 1; k < 200; ++k) {

@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
       "Writes DIR/summary.json (status, laps, tracking errors, safety events, controller time) and\n"
       "DIR/log.csv (columns in docs/log_schema.md). Faults: KIND@T[+DURATION] with KIND one of\n"
       "localization-loss, path-stall, joystick-override, joystick-loss, yellow-flag, red-flag,\n"
-      "green-flag, purple-flag, black-flag, checkered-flag");
+      "green-flag, purple-flag, black-flag, checkered-flag, stack-freeze");
   simc->add_option("--track", sim_opts.track_file, "Track file (default data/tracks/IMS.csv)");
   simc->add_option("--raceline", sim_opts.raceline_file, "Raceline CSV (default data/racelines/ims_raceline.csv)");
   simc->add_option("--controller", sim_opts.controller, "Controller file or name in config/controllers/")->capture_default_str();
@@ -120,6 +120,10 @@ int main(int argc, char** argv) {
   simc->add_option("--steering-dead-time", sim_opts.steering_dead_time_s, "Steering dead time [s] (default: sim file)");
   simc->add_option("--brake-dead-time", sim_opts.brake_dead_time_s, "Brake dead time [s] (default: sim file)");
   simc->add_flag("!--no-noise", sim_opts.noise, "Switch all sensor noise off");
+  simc->add_option("--actuation", sim_opts.actuation,
+                   "raptor: commands as CAN frames through the Raptor emulator | direct: into the plant")
+      ->capture_default_str();
+  simc->add_option("--can-config", sim_opts.can_config_file, "CAN mapping (default config/can/raptor_v14.yaml)");
   simc->callback([&] { exit_code = chicane::apps::RunSimCommand(sim_opts, std::cout); });
 
   chicane::apps::IdentifyCommandOptions ident;

@@ -1,10 +1,24 @@
+# Unit tests and the single-log checks (also run under the sanitizers).
 chicane_test(identification_test
   SOURCES log_reader_test.cpp conditioning_fits_test.cpp identify_sim_test.cpp
   DEPS chicane_identification chicane_sim)
+target_compile_definitions(identification_test PRIVATE CHICANE_IDENTIFICATION_SINGLE_LOG_ONLY=1)
 
-# The same many-seed checks over 100 seeds (about a minute): ctest -L slow.
-chicane_test(identification_slow_test
+# The many-seed checks (20 + 10 seeds, ~12 s in Release): the same code as above under many seeds,
+# so they are skipped under the sanitizers, where they would take minutes.
+chicane_test(identification_seeds_test
   SOURCES identify_sim_test.cpp
   DEPS chicane_identification chicane_sim
-  LABELS slow)
-target_compile_definitions(identification_slow_test PRIVATE CHICANE_IDENTIFICATION_SEEDS=100)
+  LABELS slow_under_sanitizer)
+target_compile_definitions(identification_seeds_test PRIVATE CHICANE_IDENTIFICATION_SEEDS_ONLY=1)
+
+# The same over 100 + 50 seeds (about 4 minutes): configure with -DCHICANE_SLOW_TESTS=ON, run with
+# ctest -L slow.
+if(CHICANE_SLOW_TESTS)
+  chicane_test(identification_slow_test
+    SOURCES identify_sim_test.cpp
+    DEPS chicane_identification chicane_sim
+    LABELS slow)
+  target_compile_definitions(identification_slow_test PRIVATE CHICANE_IDENTIFICATION_SEEDS_ONLY=1
+                                                              CHICANE_IDENTIFICATION_SEEDS=100)
+endif()

@@ -31,6 +31,7 @@ Limits SlipLimits(const models::VehicleParams& p, const IdentifyOptions& o) {
           SmallSlipLimit(p.tyre_rear, 5000.0, o.linear_region_deviation)};
 }
 
+#ifndef CHICANE_IDENTIFICATION_SEEDS_ONLY
 TEST(IdentifySim, NoiseFreeStiffnessWithinHalfPercent) {
   const models::VehicleParams p = Av24();
   IdentifyOptions o;
@@ -62,12 +63,15 @@ TEST(IdentifySim, NoiseFreeStiffnessWithinHalfPercent) {
   for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
+#endif  // CHICANE_IDENTIFICATION_SEEDS_ONLY
+
 }  // namespace
 }  // namespace chicane::identification
 
 namespace chicane::identification {
 namespace {
 
+#ifndef CHICANE_IDENTIFICATION_SINGLE_LOG_ONLY
 #ifndef CHICANE_IDENTIFICATION_SEEDS
 #define CHICANE_IDENTIFICATION_SEEDS 20
 #endif
@@ -137,6 +141,9 @@ TEST(IdentifySim, NoisyMeasuredSteeringManySeeds) {
   EXPECT_LT(st.max_delay_error_s, 0.005);
 }
 
+#endif  // CHICANE_IDENTIFICATION_SINGLE_LOG_ONLY
+
+#ifndef CHICANE_IDENTIFICATION_SEEDS_ONLY
 TEST(IdentifySim, IdentifiedVehicleIsAcceptedAndValidationImprovesOnAWrongPrior) {
   // Prior front tyre 30 % too stiff, rear 20 % too soft (a much more oversteering car: at 30 m/s
   // the steady yaw gain is about 25 % higher): the identified vehicle must predict the held-out
@@ -200,12 +207,15 @@ TEST(IdentifySim, TooLittleExcitationIsReported) {
   EXPECT_NE(r.front.linear.message.find("too little excitation"), std::string::npos) << r.front.linear.message;
 }
 
+#endif  // CHICANE_IDENTIFICATION_SEEDS_ONLY
+
 }  // namespace
 }  // namespace chicane::identification
 
 namespace chicane::identification {
 namespace {
 
+#ifndef CHICANE_IDENTIFICATION_SEEDS_ONLY
 TEST(IdentifySim, OtherTeamLogThroughTheExampleMapGivesTheSameStiffness) {
   // The same simulated run written the way config/log_maps/other_team_example.yaml describes it:
   // milliseconds with jitter, km/h, deg/s, g, steering-wheel degrees (ratio 15), vy measured 1.2 m
@@ -257,6 +267,8 @@ TEST(IdentifySim, OtherTeamLogThroughTheExampleMapGivesTheSameStiffness) {
   for (const auto& i : ro.issues) assumptions += i.kind == "assumption";
   EXPECT_GE(assumptions, 2);
 }
+
+#endif  // CHICANE_IDENTIFICATION_SEEDS_ONLY
 
 }  // namespace
 }  // namespace chicane::identification

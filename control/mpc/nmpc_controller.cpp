@@ -170,7 +170,6 @@ bool NmpcController::ShiftWarmStart(double elapsed_s, const PathState<double>& z
   const int n = problem_.horizon();
   const double a = elapsed_s / opt_.interval_s;
   if (!(a >= 0.0) || a > 0.5 * n) return false;
-  const double* xo = solution_.x.data();
   double* xn = start_.x.data();
   const int shift = static_cast<int>(std::floor(a));
   const double f = a - shift;
@@ -209,7 +208,6 @@ bool NmpcController::ShiftWarmStart(double elapsed_s, const PathState<double>& z
   const double ds = z0[kS] / NmpcProblem::kStateScale[kS] - xn[problem_.Z(0, kS)];
   for (int k = 0; k <= n; ++k) xn[problem_.Z(k, kS)] += ds;
   problem_.SetState(0, z0, xn);
-  (void)xo;
   start_.valid = true;
   return true;
 }

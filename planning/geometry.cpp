@@ -32,12 +32,15 @@ bool Overlap(const Box& p, const Box& q) {
   return p.x0 <= q.x1 && q.x0 <= p.x1 && p.y0 <= q.y1 && q.y0 <= p.y1;
 }
 
-double PointSegmentDistance(const Vec2& q, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  double t = len2 > 0.0 ? (q - a).dot(ab) / len2 : 0.0;
+/// Squared distance from q to segment [a, b] (plain doubles: this is the hot loop of the
+/// distance and width queries, also in unoptimised sanitizer builds).
+double PointSegmentDistance2(double qx, double qy, double ax, double ay, double bx, double by) {
+  const double ex = bx - ax, ey = by - ay;
+  const double len2 = ex * ex + ey * ey;
+  double t = len2 > 0.0 ? ((qx - ax) * ex + (qy - ay) * ey) / len2 : 0.0;
   t = std::clamp(t, 0.0, 1.0);
-  return (a + t * ab - q).norm();
+  const double dx = ax + t * ex - qx, dy = ay + t * ey - qy;
+  return dx * dx + dy * dy;
 }
 
 int NumSegments(const Polyline& p, bool closed) {
@@ -169,30 +172,38 @@ Crossing FindMutualCrossing(const Polyline& a, const Polyline& b, bool closed) {
 
 double DistanceToPolyline(const Vec2& q, const Polyline& p, bool closed) {
   const int n = static_cast<int>(p.size());
-  double best = std::numeric_limits<double>::infinity();
+  const double qx = q.x(), qy = q.y();
+  double best2 = std::numeric_limits<double>::infinity();
   for (int i = 0; i < NumSegments(p, closed); ++i) {
-    best = std::min(best, PointSegmentDistance(q, p[static_cast<std::size_t>(i)],
-                                               p[static_cast<std::size_t>(WrapIndex(i + 1, n))]));
+    const Vec2& a = p[static_cast<std::size_t>(i)];
+    const Vec2& b = p[static_cast<std::size_t>(WrapIndex(i + 1, n))];
+    const double ax = a.x(), ay = a.y(), bx = b.x(), by = b.y();
+    // Distance to the segment's box is a lower bound: skip boxes farther than the best so far.
+    const double gx = std::max({std::min(ax, bx) - qx, 0.0, qx - std::max(ax, bx)});
+    const double gy = std::max({std::min(ay, by) - qy, 0.0, qy - std::max(ay, by)});
+    if (gx * gx + gy * gy >= best2) continue;
+    best2 = std::min(best2, PointSegmentDistance2(qx, qy, ax, ay, bx, by));
   }
-  return best;
+  return std::sqrt(best2);
 }
 
 double RayPolylineHit(const Vec2& origin, const Vec2& dir, const Polyline& p, bool closed, double max_t) {
   const int n = static_cast<int>(p.size());
   double best = -1.0;
-  const double reach = max_t * dir.norm();
+  const double ox = origin.x(), oy = origin.y(), dx = dir.x(), dy = dir.y();
+  const double reach = max_t * std::sqrt(dx * dx + dy * dy);
   for (int i = 0; i < NumSegments(p, closed); ++i) {
     const Vec2& a = p[static_cast<std::size_t>(i)];
     const Vec2& b = p[static_cast<std::size_t>(WrapIndex(i + 1, n))];
-    const Vec2 e = b - a;
-    const double lim = reach + std::abs(e.x()) + std::abs(e.y());  // >= reach + |e|
-    if ((a - origin).squaredNorm() > lim * lim) continue;
+    const double ax = a.x(), ay = a.y(), ex = b.x() - ax, ey = b.y() - ay;
+    const double rx = ax - ox, ry = ay - oy;
+    const double lim = reach + std::abs(ex) + std::abs(ey);  // >= reach + |e|
+    if (rx * rx + ry * ry > lim * lim) continue;
     // origin + t dir = a + u e  ->  [dir, -e] [t; u] = a - origin
-    const double det = Cross(dir, -e);
+    const double det = -dx * ey + dy * ex;
     if (std::abs(det) < 1e-14) continue;
-    const Vec2 r = a - origin;
-    const double t = Cross(r, -e) / det;
-    const double u = Cross(dir, r) / det;
+    const double t = (-rx * ey + ry * ex) / det;
+    const double u = (dx * ry - dy * rx) / det;
     if (t > 0.0 && t <= max_t && u >= -1e-12 && u <= 1.0 + 1e-12 && (best < 0.0 || t < best)) best = t;
   }
   return best;

@@ -151,12 +151,14 @@ PathStatus OnlinePlanner::Step(const PlannerInput& in, LocalPath* path) noexcept
   const double decel = stop ? options_.stop_decel_mps2 : options_.decel_mps2;
 
   // 2. Raceline switch: blend from the old line to the new one.
+  bool switched = false;
   if (rc.raceline_index >= 0 && rc.raceline_index < num_racelines() && rc.raceline_index != active_ &&
       blend_from_ < 0) {
     blend_from_ = active_;
     active_ = rc.raceline_index;
     blend_start_s_ = in.now_s;
     projection_[static_cast<std::size_t>(active_)].valid = false;
+    switched = true;
     if (options_.blend_time_s <= 0.0) blend_from_ = -1;
   }
   if (blend_from_ >= 0 && in.now_s - blend_start_s_ >= options_.blend_time_s) blend_from_ = -1;
@@ -245,7 +247,7 @@ PathStatus OnlinePlanner::Step(const PlannerInput& in, LocalPath* path) noexcept
   PathStatus status = PathStatus::kOk;
   if (loc_stale) status = PathStatus::kLocalizationStale;
   else if (stop) status = PathStatus::kStopping;
-  else if (recovered) status = PathStatus::kRecovered;
+  else if (recovered && !switched) status = PathStatus::kRecovered;  // a switch searches the new line by design
   path->status = status;
 
   last_now_s_ = in.now_s;

@@ -333,7 +333,10 @@ TEST_F(PlannerTest, RacelineSwitchBlendsWithoutAJump) {
     const double t = 0.02 * k;
     PlannerInput in = InputAt(u, 0.0, t, 70.0, planner);  // the car stays on line 0
     in.race_control.raceline_index = t >= 1.0 ? 1 : 0;
-    planner.Step(in, &path);
+    const PathStatus st = planner.Step(in, &path);
+    if (k > 0) {
+      EXPECT_EQ(st, PathStatus::kOk) << "t " << t;  // the switch is not a loss of the line
+    }
     // Offset of the path point 1 s ahead, seen from the car (lateral in B): starts at 0 and
     // moves to +3 m smoothly, never more than a few centimetres per cycle.
     const double y1 = path.points[20].y_m;

@@ -59,8 +59,11 @@ def main():
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, ((s, d), lab) in enumerate(zip(runs, labels)):
         c = colors[k % len(colors)]
-        ev = s.get("safety_events") or [{"t_s": 0.0, "kind": "none"}]
-        t0 = ev[0]["t_s"]
+        # The first safety event; without one (e.g. a stack freeze: the supervisor never runs), the
+        # first injected fault ("kind@T[+D]"); else the start.
+        ev = s.get("safety_events") or []
+        faults = [float(f.split("@")[1].split("+")[0]) for f in s.get("faults", []) if "@" in f]
+        t0 = ev[0]["t_s"] if ev else (min(faults) if faults else 0.0)
         i0 = min(np.searchsorted(d["time_s"], t0), len(d) - 1)
         if centre is None:
             centre = (d["x_m"][i0], d["y_m"][i0])
@@ -81,13 +84,13 @@ def main():
     ax_map.set_xlabel("x (east) [m]")
     ax_map.set_ylabel("y (north) [m]")
     ax_map.legend(fontsize=8, loc="best")
-    ax_map.set_title("from 1 s before the first safety event (circle) to rest (square)", fontsize=9)
+    ax_map.set_title("from 1 s before the first safety event or fault (circle) to the end (square)", fontsize=9)
     for ax, lab in zip(axs, ["speed [m/s]", "cross-track error [m]", "heading error [deg]", "yaw rate [rad/s]"]):
         ax.set_ylabel(lab)
         ax.axvline(0, color="#c0392b", ls="--", lw=0.8)
         ax.axhline(0, color="k", lw=0.4)
     axs[0].legend(fontsize=8)
-    axs[-1].set_xlabel("time since the first safety event [s]")
+    axs[-1].set_xlabel("time since the first safety event or fault [s]")
     fig.tight_layout()
     fig.savefig(a.out, dpi=130)
     print("wrote " + a.out)

@@ -1,7 +1,8 @@
 // Control benchmarks (Google Benchmark; run by hand, never by ctest), single core:
 //  - ClosedLoopThreeLapsIms: three laps of IMS at 50 m/s with the paper's baseline, the whole
-//    closed loop (plant with sensors, planner, supervisor, controller, metrics) with and without the
-//    100 Hz log; counters: real_time_factor (simulated s per wall s; real_time_factor_cpu per
+//    closed loop (plant with sensors, planner, supervisor, controller, metrics), direct or through
+//    the CAN path (Raptor interface, frames, Raptor emulator at 100 Hz), with and without the 100 Hz
+//    log; counters: real_time_factor (simulated s per wall s; real_time_factor_cpu per
 //    process CPU s, which a loaded shared machine does not inflate) and the controller's own step
 //    time p50/p99 in microseconds, measured inside the run;
 //  - BaselineStep: one BaselineController::Step on a 51-point local path (the planner's 2.5 s in
@@ -43,6 +44,7 @@ void ClosedLoopThreeLapsIms(benchmark::State& state) {
   o.laps = 3;
   o.v_max_mps = 50.0;
   o.record_log = with_log;
+  o.actuation = state.range(1) != 0 ? sim::ActuationPath::kRaptor : sim::ActuationPath::kDirect;
   o.supervisor = control::LoadSupervisorOptions(control::DefaultSupervisorFile());
   auto controller = control::LoadController("pp");
   std::vector<sim::LogRow> log;
@@ -61,7 +63,8 @@ void ClosedLoopThreeLapsIms(benchmark::State& state) {
   state.counters["controller_p50_us"] = p50;
   state.counters["controller_p99_us"] = p99;
 }
-BENCHMARK(ClosedLoopThreeLapsIms)->Arg(0)->Arg(1)->Iterations(1)->Repetitions(7)->Unit(benchmark::kMillisecond)
+// Args: {log on, CAN path (Raptor interface + emulator) on}.
+BENCHMARK(ClosedLoopThreeLapsIms)->Args({0, 0})->Args({0, 1})->Args({1, 1})->Iterations(1)->Repetitions(7)->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("p99", P99)->ReportAggregatesOnly(true);
 
 /// A car on a 250 m left turn, tangent at the origin, path points every 2.5 m (50 m/s x 0.05 s).

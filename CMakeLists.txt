@@ -18,6 +18,7 @@ option(CHICANE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(CHICANE_BUILD_TESTS "Build the unit and closed-loop tests" ON)
 option(CHICANE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(CHICANE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(CHICANE_SLOW_TESTS "Also build the slow many-seed tests (CTest label slow; scripts/slow-checks.sh)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ChicaneDependencies)

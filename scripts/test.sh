@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds chicane and runs the test suite twice: a Release build with warnings as errors, then a
 # build under AddressSanitizer + UndefinedBehaviorSanitizer (also warnings as errors).
-# Slow checks (long benchmarks, fuzzing) are not part of this; see README "Slow checks".
+# Slow checks (many-seed statistics, benchmarks, fuzzing) are scripts/slow-checks.sh.
 #   scripts/test.sh            both builds
 #   scripts/test.sh --fast     Release build only (for local iteration)
 set -euo pipefail
@@ -14,7 +14,7 @@ fast=0
 echo "== Release build (-Werror)"
 cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release -DCHICANE_WERROR=ON >/dev/null
 cmake --build build/release -j"$jobs"
-ctest --test-dir build/release --output-on-failure -j"$jobs" --timeout 600
+ctest --test-dir build/release --output-on-failure -j"$jobs" --timeout 600 -LE "^slow$"
 
 if [ "$fast" -eq 0 ]; then
   echo "== AddressSanitizer + UBSan build (-Werror)"
@@ -22,5 +22,5 @@ if [ "$fast" -eq 0 ]; then
     -DCHICANE_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build build/asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build/asan --output-on-failure -j"$jobs" --timeout 900 -LE slow_under_sanitizer
+    ctest --test-dir build/asan --output-on-failure -j"$jobs" --timeout 900 -LE "^slow$|^slow_under_sanitizer$"
 fi

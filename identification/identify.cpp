@@ -221,11 +221,13 @@ ValidationResult Validate(const models::VehicleParams& prior, const models::Vehi
       x[models::kVy] = g.vy[w.start];
       x[models::kYawRate] = g.r[w.start];
       for (std::size_t k = w.start; k < w.start + wn; ++k) {
-        // Forward speed and steering are prescribed from the log; vy and r are predicted.
-        x[models::kVx] = g.vx[k];
-        x[models::kSteer] = steer[w.seg][k];
+        // Forward speed and steering are prescribed from the log (held at the interval's midpoint
+        // value, second-order accurate); vy and r are predicted.
+        const double steer_mid = 0.5 * (steer[w.seg][k] + steer[w.seg][k + 1]);
+        x[models::kVx] = 0.5 * (g.vx[k] + g.vx[k + 1]);
+        x[models::kSteer] = steer_mid;
         models::Input<double> u;
-        u.steer_cmd_rad = steer[w.seg][k];
+        u.steer_cmd_rad = steer_mid;
         u.gear = g.gear.empty() ? 0 : static_cast<int>(std::lround(g.gear[k]));
         if (u.gear < 0 || u.gear > p.num_gears()) u.gear = 0;
         const double thr = g.throttle.empty() ? 0.0 : g.throttle[k];

@@ -61,6 +61,11 @@ TEST(IdentifySim, NoiseFreeStiffnessWithinHalfPercent) {
               r.validation.yaw_rate_rmse_prior_radps, r.validation.yaw_rate_rmse_identified_radps,
               r.validation.vy_rmse_prior_mps, r.validation.vy_rmse_identified_mps, r.validation.windows);
   for (const auto& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+  // With the true vehicle as prior and no noise, the held-out prediction is the simulator's own
+  // run again, up to filtering and the held steering: a consistency check of the validation.
+  ASSERT_TRUE(r.validation.ok) << r.validation.message;
+  EXPECT_LT(r.validation.yaw_rate_rmse_prior_radps, 1e-3);
+  EXPECT_LT(r.validation.vy_rmse_prior_mps, 1e-3);
 }
 
 #endif  // CHICANE_IDENTIFICATION_SEEDS_ONLY

@@ -35,8 +35,11 @@ namespace chicane::actuation {
 struct CanWriterOptions {
   double command_timeout_s = 0.05;       ///< 2.5 periods of the 50 Hz control loop; must stay below the Raptor's watchdog
   double stop_period_s = 0.01;           ///< cycle period of the writer's own controlled stop
-  double stop_brake_kPa = 1000.0;        ///< brake pressure the controlled stop ramps to
-  double stop_brake_rate_kPa_per_s = 2000.0;
+  /// Brake pressure the controlled stop ramps to, and the ramp rate. With steering held, harder
+  /// stops spin the car in a fast corner (tests/sim_raptor/freeze_in_corner_test.cpp: at ~48 m/s
+  /// and ay ~10 m/s^2, 1000 kPa at 2000 kPa/s spins, 600 kPa at 1000 kPa/s does not).
+  double stop_brake_kPa = 600.0;
+  double stop_brake_rate_kPa_per_s = 1000.0;
 
   bool IsValid(std::string* error) const;
 };

@@ -145,10 +145,10 @@ TEST(CanWriter, PaperFreezeWithWriterIsAControlledStop) {
   EXPECT_LT(w.writer.stop_started_s(), t_freeze + 0.07);
   EXPECT_DOUBLE_EQ(w.last.actuators.throttle_pct, 0.0);
   EXPECT_DOUBLE_EQ(w.last.actuators.steering_wheel_deg, 86.0);  // held at the last fresh command
-  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 1000.0);   // ramped to the stop pressure
-  // The ramp: 2000 kPa/s from 0, so 0.2 s into the stop the brake is near 400 kPa, not 1000.
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 600.0);    // ramped to the stop pressure
+  // The ramp: 1000 kPa/s from 0, so 0.2 s into the stop the brake is near 200 kPa, not 600.
   const auto k = static_cast<std::size_t>(std::lround((w.writer.stop_started_s() + 0.2 - t_freeze) / 0.01));
-  EXPECT_NEAR(brake[k], 400.0, 25.0);
+  EXPECT_NEAR(brake[k], 200.0, 15.0);
   EXPECT_FALSE(w.raptor.report().adlink_hb_lost);
   // The producer comes back: the stop is latched, its commands are ignored.
   w.producer_alive = true;
@@ -194,8 +194,8 @@ TEST(CanWriter, PaperFreezeOverUdpLoopback) {
   EXPECT_EQ(w.writer.state(), WriterState::kControlledStop);
   EXPECT_FALSE(w.emergency_seen);
   EXPECT_DOUBLE_EQ(w.last.actuators.throttle_pct, 0.0);
-  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 1000.0);
-  EXPECT_DOUBLE_EQ(w.last.actuators.brake_rear_kPa, 1000.0);  // the AV-24 table's split brake
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 600.0);
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_rear_kPa, 600.0);  // the AV-24 table's split brake
   EXPECT_EQ(w.writer_end->counters().lost, 0u);
   EXPECT_EQ(w.raptor_end->counters().lost, 0u);
 }
@@ -236,7 +236,7 @@ TEST(CanWriter, ThreadedFrozenProducer) {
   const bool reached_race = w.emulator.last_ct_state() == CtState::kNominalRace;
   emulate_until(now() + 0.3, [] { return false; });
   frozen.store(true);
-  emulate_until(now() + 0.8, [] { return false; });
+  emulate_until(now() + 1.0, [] { return false; });
   done.store(true);
   producer.join();
   w.writer.Stop();
@@ -245,7 +245,7 @@ TEST(CanWriter, ThreadedFrozenProducer) {
   EXPECT_FALSE(w.emergency_seen);
   EXPECT_EQ(w.emulator.sys_state(), SysState::kDriving);
   EXPECT_DOUBLE_EQ(w.last.actuators.throttle_pct, 0.0);
-  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 1000.0);
+  EXPECT_DOUBLE_EQ(w.last.actuators.brake_front_kPa, 600.0);
   EXPECT_GT(w.writer.counters().stop_cycles, 30u);
 }
 

@@ -31,7 +31,7 @@ void WriteRacelineCsv(const Raceline& r, const std::string& path) {
   if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing");
   std::fprintf(f, "x_m,y_m,v_ref_mps,s_m,kappa_radpm,psi_rad,ax_mps2,bank_rad\n");
   for (const RacelinePoint& q : r.points) {
-    std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.8f,%.8f,%.5f,%.6f\n", q.x_m, q.y_m, q.v_ref_mps, q.s_m, q.kappa_radpm,
+    std::fprintf(f, "%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.6f,%.7f\n", q.x_m, q.y_m, q.v_ref_mps, q.s_m, q.kappa_radpm,
                  q.psi_rad, q.ax_mps2, q.bank_rad);
   }
   if (std::fclose(f) != 0) throw std::runtime_error(path + ": write failed");

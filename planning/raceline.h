@@ -31,7 +31,9 @@ struct Raceline {
   double length_m = 0.0;  ///< including the closing segment when closed
 };
 
-/// Writes the CSV (one header line, then one row per point, 9 significant digits or better).
+/// Writes the CSV (one header line, then one row per point; positions to 1 um, because the
+/// curvature recomputed from the points is a second difference: 0.1 mm rounding at 3 m steps
+/// would already move it by about 1e-5 1/m).
 void WriteRacelineCsv(const Raceline& raceline, const std::string& path);
 /// Reads a raceline CSV with a header. x_m, y_m and v_ref_mps are required; s_m, psi_rad and
 /// kappa_radpm are recomputed from the points when missing, ax_mps2 from the speeds, bank_rad is

@@ -277,3 +277,71 @@ TEST(IdentifySim, OtherTeamLogThroughTheExampleMapGivesTheSameStiffness) {
 
 }  // namespace
 }  // namespace chicane::identification
+
+#ifndef CHICANE_IDENTIFICATION_SEEDS_ONLY
+namespace chicane::identification {
+namespace {
+
+TEST(IdentifySim, SeveralSpeedsGiveTheStiffnessAtTheLoadOfTheData) {
+  // Sweeps and ramp-steers at 20, 35 and 50 m/s in one log: the axle loads differ by the
+  // downforce (about 1.1 kN front, 2.1 kN rear between 20 and 50 m/s), so the per-load fit and the
+  // load of the data must carry it. Truth: the model's stiffness at the alpha^2-weighted true load.
+  const models::VehicleParams p = Av24();
+  IdentifyOptions o;
+  const Limits lim = SlipLimits(p, o);
+  LogData all;
+  all.source = "sim, three speeds";
+  double sf = 0.0, sfl = 0.0, sr = 0.0, srl = 0.0;
+  for (double v : {20.0, 35.0, 50.0}) {
+    SimLogSpec spec;
+    spec.speed_mps = v;
+    spec.sweep_amplitude_rad = 0.02 * 30.0 / v;
+    spec.ramp_steer_rad = 0.07 * 30.0 / v;
+    spec.validation_sweep = false;
+    SimTruth t;
+    LogData one = MakeSimLog(p, spec, lim.front, lim.rear, &t);
+    // Truth per speed: the model's stiffness at that run's alpha^2-weighted true load, divided by
+    // that load (the per-load coefficient), and the load itself (for the range check below).
+    sf += t.stiffness_front_N_per_rad / t.load_front_N;
+    sfl += t.load_front_N;
+    sr += t.stiffness_rear_N_per_rad / t.load_rear_N;
+    srl += t.load_rear_N;
+    const double offset = all.t_s.empty() ? 0.0 : all.t_s.back() + 1.0;
+    for (std::size_t k = 0; k < one.segment_start.size(); ++k) all.segment_start.push_back(one.segment_start[k] + all.size());
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      all.t_s.push_back(one.t_s[i] + offset);
+      all.vx_mps.push_back(one.vx_mps[i]);
+      all.vy_mps.push_back(one.vy_mps[i]);
+      all.yaw_rate_radps.push_back(one.yaw_rate_radps[i]);
+      all.ax_mps2.push_back(one.ax_mps2[i]);
+      all.ay_mps2.push_back(one.ay_mps2[i]);
+      all.steer_rad.push_back(one.steer_rad[i]);
+      all.throttle_pct.push_back(one.throttle_pct[i]);
+      all.brake_front_kPa.push_back(one.brake_front_kPa[i]);
+      all.brake_rear_kPa.push_back(one.brake_rear_kPa[i]);
+      all.gear.push_back(one.gear[i]);
+      all.bank_rad.push_back(0.0);
+      all.line.push_back(all.line.size() + 2);
+    }
+  }
+  all.rows_read = all.size();
+  const IdentificationResult r = Identify(all, p, o, &p);
+  ASSERT_TRUE(r.ok) << r.message;
+  // Load sensitivity is 0 for the AV-24, so the per-load coefficient is the same at every speed
+  // (B C D): the truth is exact whatever the mixture of loads.
+  const double per_load_f = sf / 3.0, per_load_r = sr / 3.0;
+  EXPECT_NEAR(r.front.linear.per_load_per_rad / per_load_f, 1.0, 0.005);
+  EXPECT_NEAR(r.rear.linear.per_load_per_rad / per_load_r, 1.0, 0.005);
+  // The load of the data lies between the slowest and the fastest speed's load.
+  EXPECT_GT(r.front.linear.load_N, 0.9 * sfl / 3.0);
+  EXPECT_LT(r.front.linear.load_N, 1.1 * sfl / 3.0);
+  EXPECT_NEAR(r.front.linear.stiffness_N_per_rad / *r.front.truth_stiffness_N_per_rad, 1.0, 0.005);
+  EXPECT_NEAR(r.rear.linear.stiffness_N_per_rad / *r.rear.truth_stiffness_N_per_rad, 1.0, 0.005);
+  std::printf("three speeds: per-load front %.3f (truth %.3f), rear %.3f (truth %.3f); direct fit front %.0f vs %.0f\n",
+              r.front.linear.per_load_per_rad, per_load_f, r.rear.linear.per_load_per_rad, per_load_r,
+              r.front.linear.direct_stiffness_N_per_rad, r.front.linear.stiffness_N_per_rad);
+}
+
+}  // namespace
+}  // namespace chicane::identification
+#endif  // CHICANE_IDENTIFICATION_SEEDS_ONLY

@@ -151,11 +151,13 @@ NmpcOptions DeterministicOptions() {
   return o;
 }
 
-/// The convergence runs use a 1.25 s horizon (25 intervals) to keep the suite fast; everything
-/// else is the default (the default 40 intervals run in the failure tests and the benchmark).
+/// The convergence and capped-solve runs use a 0.75 s horizon (15 intervals) to keep the suite
+/// fast under the sanitizers (CPU time is linear in the horizon); everything else is the default.
+/// The default 40 intervals are solved in InvalidMeasurementAndLowSpeedAreReported and in the
+/// benchmark (control/mpc/bench/).
 NmpcOptions ConvergenceOptions() {
   NmpcOptions o = DeterministicOptions();
-  o.horizon_steps = 25;
+  o.horizon_steps = 15;
   return o;
 }
 
@@ -170,7 +172,7 @@ TEST_F(NmpcClosedLoopTest, StraightAt50mpsConvergesFromOneMetreOffset) {
   ClosedLoop loop(p, path, ConvergenceOptions());
   loop.Start(1.0);
   ASSERT_EQ(loop.Prepare().code, StatusCode::kOk);
-  const LoopResult r = loop.Run(3.0);
+  const LoopResult r = loop.Run(2.5);
   EXPECT_EQ(r.failed, 0);
   EXPECT_LT(r.max_abs_n_last_s_m, 0.05);
   EXPECT_LT(r.max_speed_error_last_s_mps, 0.3);
@@ -184,7 +186,7 @@ TEST_F(NmpcClosedLoopTest, Circle400mAt50mpsConvergesFromOneMetreOffset) {
   ClosedLoop loop(p, path, ConvergenceOptions());
   loop.Start(-1.0);
   ASSERT_EQ(loop.Prepare().code, StatusCode::kOk);
-  const LoopResult r = loop.Run(3.0);
+  const LoopResult r = loop.Run(2.5);
   EXPECT_EQ(r.failed, 0);
   EXPECT_LT(r.max_abs_n_last_s_m, 0.05);
   EXPECT_LT(r.max_speed_error_last_s_mps, 0.3);
@@ -208,7 +210,7 @@ TEST_F(NmpcClosedLoopTest, ColdSolveWithZeroIterationsFailsAndStepSaysNotPrepare
 
 TEST_F(NmpcClosedLoopTest, CappedWarmSolveIsDegradedWhenFeasibleAndFailedAfterAJump) {
   SyntheticPath path;
-  NmpcOptions o = DeterministicOptions();
+  NmpcOptions o = ConvergenceOptions();
   o.max_iterations = 0;  // every warm solve returns its (shifted) start point
   o.max_consecutive_failures = 3;
   ClosedLoop loop(p, path, o);

@@ -50,6 +50,7 @@ TEST_F(MpcControllerTest, BaselineDrivesBelowEngageSpeedAndDuringTheColdSolve) {
   BaselineController baseline(base_opt), twin(base_opt);
   MpcControllerOptions o;
   o.nmpc.max_solve_time_s = 0.0;
+  o.nmpc.horizon_steps = 15;  // fast under the sanitizers; the default horizon is tested elsewhere
   MpcController mpc(p, o, &baseline);
   EXPECT_STREQ(mpc.name(), "mpc");
   const planning::LocalPath path = StraightPath(0.5, 10.0);
@@ -80,6 +81,7 @@ TEST_F(MpcControllerTest, ForcedSolverFailureFallsBackInTheSameCycle) {
   MpcControllerOptions o;
   o.nmpc.max_solve_time_s = 0.0;
   o.nmpc.max_iterations = 0;  // warm solves return their start point
+  o.nmpc.horizon_steps = 15;
   o.nmpc.max_consecutive_failures = 2;
   MpcController mpc(p, o, &baseline);
   Command cmd, twin_cmd;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "control/controller_config.h"
+#include "control/mpc/mpc_controller.h"
 #include "control/supervisor_config.h"
 #include "sim/closed_loop.h"
 
@@ -72,7 +73,9 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
     opt.faults.push_back(fault);
   }
   const std::string controller_file = control::ResolveControllerFile(o.controller);
-  std::unique_ptr<control::Controller> controller = control::LoadController(controller_file);
+  // type: baseline or mpc (the NMPC owns its fallback); the vehicle must outlive the controller.
+  std::unique_ptr<control::Controller> controller =
+      control::mpc::LoadAnyController(controller_file, setup.controller_vehicle);
 
   std::vector<sim::LogRow> log;
   const sim::ClosedLoopSummary s = sim::RunClosedLoop(setup, controller.get(), opt, &log);
@@ -115,7 +118,8 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   j["min_boundary_margin_m"] = Num(s.min_boundary_margin_m);
   nlohmann::json ev = nlohmann::json::array();
   for (const sim::SafetyEventRecord& e : s.safety_events)
-    ev.push_back({{"t_s", e.t_s}, {"kind", e.kind}, {"action", e.action}, {"from", e.from}, {"to", e.to}});
+    ev.push_back({{"t_s", e.t_s}, {"kind", e.kind}, {"action", e.action}, {"from", e.from}, {"to", e.to},
+                  {"detail", e.detail}});
   j["safety_events"] = ev;
   j["final_state"] = s.final_state;
   j["final_speed_mps"] = Num(s.final_speed_mps);
@@ -141,7 +145,8 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
         << " rad, speed error mean " << l.metrics.speed_err_mean_mps << " m/s, mean speed " << l.metrics.speed_mean_mps
         << " m/s\n";
   for (const sim::SafetyEventRecord& e : s.safety_events)
-    out << "  event t=" << e.t_s << " s " << e.kind << " -> " << e.action << " (" << e.from << " -> " << e.to << ")\n";
+    out << "  event t=" << e.t_s << " s " << e.kind << " -> " << e.action << " (" << e.from << " -> " << e.to << ")"
+        << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
   out << "  controller time p50 " << s.controller_time_p50_ms * 1e3 << " us, p99 " << s.controller_time_p99_ms * 1e3
       << " us; real-time factor " << std::setprecision(0) << s.real_time_factor << "x (wall)\n";
   out << "  wrote " << summary_path << " and " << log_path << "\n";

@@ -357,8 +357,16 @@ SupervisorOutput Supervisor::Step(const SupervisorInput& in, const estimation::S
     out.using_stop_path = use_stop_path;
     const bool failed = out.controller_status.code == StatusCode::kFailed;
     const bool stop_req = out.controller_status.code == StatusCode::kStopRequested;
-    if (failed && !controller_failed_) EnterStop(t, speed, SafetyEventKind::kControllerFailed, true);
-    if (stop_req && !controller_stop_) EnterStop(t, speed, SafetyEventKind::kControllerStopRequest, true);
+    if (failed && !controller_failed_) {
+      EnterStop(t, speed, SafetyEventKind::kControllerFailed, true);
+      if (!events_.empty() && events_.back().kind == SafetyEventKind::kControllerFailed)
+        events_.back().detail = out.controller_status.reason;
+    }
+    if (stop_req && !controller_stop_) {
+      EnterStop(t, speed, SafetyEventKind::kControllerStopRequest, true);
+      if (!events_.empty() && events_.back().kind == SafetyEventKind::kControllerStopRequest)
+        events_.back().detail = out.controller_status.reason;
+    }
     controller_failed_ = failed;
     controller_stop_ = stop_req;
     if (state_ == SupervisorState::kCoordinatedStop && stop_ramp_active_ && std::abs(speed) < options_.standstill_speed_mps &&

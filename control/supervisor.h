@@ -93,6 +93,7 @@ struct SafetyEvent {
   SafetyAction action = SafetyAction::kNone;
   SupervisorState from = SupervisorState::kNominal;
   SupervisorState to = SupervisorState::kNominal;
+  const char* detail = "";  ///< static text: the controller's status reason for controller events
 };
 
 struct SupervisorOptions {

@@ -852,7 +852,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   (void)stop_y;
   for (const control::SafetyEvent& e : supervisor.events()) {
     sum.safety_events.push_back({e.t_s, control::ToString(e.kind), control::ToString(e.action), control::ToString(e.from),
-                                 control::ToString(e.to)});
+                                 control::ToString(e.to), e.detail != nullptr ? e.detail : ""});
   }
   std::vector<double>& times = controller.times_ms();
   sum.controller_steps = static_cast<std::int64_t>(times.size());

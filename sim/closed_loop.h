@@ -161,7 +161,7 @@ struct LapResult {
 
 struct SafetyEventRecord {
   double t_s = 0.0;
-  std::string kind, action, from, to;
+  std::string kind, action, from, to, detail;
 };
 
 struct ClosedLoopSummary {

@@ -181,7 +181,9 @@ TEST_F(ClosedLoopTest, YellowFlagCapsAt80Mph) {
   EXPECT_EQ(e->to, "caution");
   EXPECT_EQ(s.final_state, "caution");
   // (50 - 35.76) / 6 m/s^2 = 2.4 s of ramp; by 10 s the car runs at 80 mph less the PID's error.
-  const LogRow& r = After(10.0).front();
+  const std::vector<LogRow> late = After(10.0);
+  ASSERT_FALSE(late.empty());
+  const LogRow& r = late.front();
   EXPECT_LT(r.vx_mps, 35.7632 + 0.5);
   EXPECT_GT(r.vx_mps, 35.7632 - 3.0);
   EXPECT_EQ(r.supervisor_state, 8);

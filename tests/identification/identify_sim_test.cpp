@@ -37,6 +37,10 @@ TEST(IdentifySim, NoiseFreeStiffnessWithinHalfPercent) {
   IdentifyOptions o;
   const Limits lim = SlipLimits(p, o);
   SimLogSpec spec;
+  // A ramp that stays clear of the front's limit: at the limit the run is so sensitive that -O2
+  // and -O3 builds give visibly different logs, and the validation check below would compare
+  // against a different car.
+  spec.ramp_steer_rad = 0.04;
   SimTruth truth;
   const LogData log = MakeSimLog(p, spec, lim.front, lim.rear, &truth);
   const IdentificationResult r = Identify(log, p, o, &p);

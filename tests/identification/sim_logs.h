@@ -32,7 +32,9 @@ struct SimLogSpec {
   double sweep_amplitude_rad = 0.02;
   double sweep_duration_s = 40.0;
   bool ramp_steer = true;        ///< add a ramp-steer towards the front tyre's peak
-  double ramp_steer_rad = 0.07;
+  /// Front slip up to about 0.014 rad: into the curve, clear of the limit (at 0.07 rad the car sits
+  /// at the front peak, where the run becomes sensitive to the last bit of floating point).
+  double ramp_steer_rad = 0.04;
   bool validation_sweep = true;  ///< a second sweep at the end (the held-out part)
   SteeringSource steering = SteeringSource::kMeasured;
 };

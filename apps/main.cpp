@@ -11,6 +11,7 @@
 #include "apps/can_command.h"
 #include "apps/sim_command.h"
 #include "apps/identify_command.h"
+#include "apps/ab_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"chicane: model-based control research platform for the IAC AV-24"};
@@ -125,6 +126,33 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   simc->add_option("--can-config", sim_opts.can_config_file, "CAN mapping (default config/can/raptor_v14.yaml)");
   simc->callback([&] { exit_code = chicane::apps::RunSimCommand(sim_opts, std::cout); });
+
+  chicane::experiments::AbOptions ab_opts;
+  auto* abc = app.add_subcommand(
+      "ab",
+      "A/B comparison: controllers A and B on identical conditions (track, raceline, plant, noise seeds,\n"
+      "faults), each seed of each side a separate `chicane sim` process (DIR/a/seed_K, DIR/b/seed_K),\n"
+      "up to --jobs at once. Writes DIR/ab.json (values per seed, paired differences B-A, mean, 95 % CI\n"
+      "with Student's t) and prints the table. Plots: experiments/plot_ab.py DIR");
+  abc->add_option("--a", ab_opts.controller_a, "Controller A: file or name in config/controllers/")->capture_default_str();
+  abc->add_option("--b", ab_opts.controller_b, "Controller B: file or name in config/controllers/")->capture_default_str();
+  abc->add_option("--track", ab_opts.track_file, "Track file (default: sim's, data/tracks/IMS.csv)");
+  abc->add_option("--raceline", ab_opts.raceline_file, "Raceline CSV (default: sim's)");
+  abc->add_option("--laps", ab_opts.laps, "Laps per run")->capture_default_str();
+  abc->add_option("--seeds", ab_opts.seeds, "Number of noise seeds K (pairs)")->capture_default_str();
+  abc->add_option("--first-seed", ab_opts.first_seed, "First seed; seeds are first .. first+K-1")->capture_default_str();
+  abc->add_option("--v-max", ab_opts.v_max_mps, "Speed cap on the raceline [m/s]");
+  abc->add_option("--vehicle", ab_opts.vehicle_file, "Vehicle file the stack uses (default config/av24.yaml)");
+  abc->add_option("--plant-vehicle", ab_opts.plant_vehicle_file, "Vehicle file of the simulated car (default: --vehicle)");
+  abc->add_option("--sim-config", ab_opts.sim_file, "Simulator file (default config/sim.yaml)");
+  abc->add_option("--supervisor", ab_opts.supervisor_file, "Supervisor file (default config/supervisor.yaml)");
+  abc->add_option("--max-time", ab_opts.max_time_s, "Simulated time limit per run [s]");
+  abc->add_option("--fault", ab_opts.faults, "Fault KIND@T[+DURATION] for every run (repeatable)");
+  abc->add_option("--log-rate-hz", ab_opts.log_rate_hz, "Rows per second of each log.csv (0 = sim default)");
+  abc->add_option("--jobs", ab_opts.jobs, "Parallel processes (0 = number of cores)")->capture_default_str();
+  abc->add_option("--out", ab_opts.out_dir, "Output directory")->required();
+  abc->add_option("--sim-arg", ab_opts.extra_sim_args, "Extra argument passed to every sim run (repeatable, e.g. --sim-arg=--no-noise)");
+  abc->callback([&] { exit_code = chicane::apps::RunAbCommand(ab_opts, std::cout, std::cerr); });
 
   chicane::apps::IdentifyCommandOptions ident;
   auto* idc = app.add_subcommand(

@@ -1,0 +1,368 @@
+#include "experiments/ab/ab_runner.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace chicane::experiments {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string FormatDouble(double v) {
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  return s.str();
+}
+
+std::vector<std::string> SimArgs(const AbOptions& o, const std::string& controller, std::int64_t seed,
+                                 const std::string& dir) {
+  std::vector<std::string> a = {"sim", "--controller", controller, "--seed", std::to_string(seed),
+                                "--laps", std::to_string(o.laps), "--out", dir};
+  auto add = [&a](const char* flag, const std::string& v) {
+    if (!v.empty()) {
+      a.emplace_back(flag);
+      a.push_back(v);
+    }
+  };
+  add("--track", o.track_file);
+  add("--raceline", o.raceline_file);
+  add("--vehicle", o.vehicle_file);
+  add("--plant-vehicle", o.plant_vehicle_file);
+  add("--sim-config", o.sim_file);
+  add("--supervisor", o.supervisor_file);
+  if (!std::isnan(o.v_max_mps)) add("--v-max", FormatDouble(o.v_max_mps));
+  if (!std::isnan(o.max_time_s)) add("--max-time", FormatDouble(o.max_time_s));
+  if (o.log_rate_hz > 0.0) add("--log-rate-hz", FormatDouble(o.log_rate_hz));
+  for (const std::string& f : o.faults) add("--fault", f);
+  for (const std::string& e : o.extra_sim_args) a.push_back(e);
+  return a;
+}
+
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& output_file) {
+  std::vector<std::string> full;
+  full.reserve(args.size() + 1);
+  full.push_back(exe);
+  full.insert(full.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : full) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, output_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("ab: cannot start " + exe + ": " + std::strerror(rc));
+  return pid;
+}
+
+void Finish(AbRun* r) {
+  const std::string summary_path = r->dir + "/summary.json";
+  std::ifstream f(summary_path);
+  if (f) {
+    try {
+      r->summary = nlohmann::json::parse(f);
+      if (r->summary.contains("status") && r->summary["status"].is_string())
+        r->status = r->summary["status"].get<std::string>();
+    } catch (const std::exception& e) {
+      r->summary = nullptr;
+      r->reason = "summary.json unreadable: " + std::string(e.what());
+    }
+  }
+  if (r->signal != 0) {
+    r->reason = "killed by signal " + std::to_string(r->signal);
+  } else if (r->exit_code != 0 && r->exit_code != 2) {
+    r->reason = "exit code " + std::to_string(r->exit_code) + " (see " + r->dir + "/sim_output.txt)";
+  } else if (r->summary.is_null()) {
+    if (r->reason.empty()) r->reason = "no summary.json (exit code " + std::to_string(r->exit_code) + ")";
+  } else if (r->status == "failed") {
+    r->reason = "sim status failed: " + r->summary.value("message", std::string());
+  } else {
+    r->completed = true;
+  }
+  if (!r->completed) r->summary = r->summary.is_null() ? nlohmann::json(nullptr) : r->summary;
+}
+
+void PrintProgress(std::ostream* out, int done, int total, int failed, double elapsed_s) {
+  if (out == nullptr) return;
+  constexpr int kWidth = 30;
+  const int filled = total > 0 ? done * kWidth / total : kWidth;
+  *out << "\r[" << std::string(static_cast<std::size_t>(filled), '#')
+       << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << " runs";
+  if (failed > 0) *out << ", " << failed << " failed";
+  *out << ", " << std::fixed << std::setprecision(1) << elapsed_s << " s elapsed" << std::flush;
+}
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json NumVector(const std::vector<double>& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (double x : v) j.push_back(Num(x));
+  return j;
+}
+
+}  // namespace
+
+bool AbOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (controller_a.empty() || controller_b.empty()) return fail("--a and --b must name controllers");
+  if (out_dir.empty()) return fail("--out DIR is required");
+  if (seeds < 1) return fail("--seeds must be >= 1");
+  if (first_seed < 0) return fail("--first-seed must be >= 0");
+  if (jobs < 0) return fail("--jobs must be >= 0 (0 = number of cores)");
+  if (laps < 1) return fail("--laps must be >= 1");
+  if (!std::isnan(v_max_mps) && !(v_max_mps > 0.0)) return fail("--v-max must be > 0");
+  if (!std::isnan(max_time_s) && !(max_time_s > 0.0)) return fail("--max-time must be > 0");
+  if (!(log_rate_hz >= 0.0)) return fail("--log-rate-hz must be >= 0");
+  if (!(confidence > 0.0 && confidence < 1.0)) return fail("confidence must be in (0, 1)");
+  if (executable.empty()) return fail("executable is empty");
+  return true;
+}
+
+const std::vector<std::string>& AbMetricNames() {
+  static const std::vector<std::string> names = {
+      "xte_rms_m",          "xte_max_abs_m",          "heading_err_rms_rad",     "heading_err_max_abs_rad",
+      "speed_err_rms_mps",  "speed_err_mean_mps",     "speed_mean_mps",          "ay_max_mps2",
+      "lap_time_mean_s",    "laps_completed",         "left_track",              "min_boundary_margin_m",
+      "controller_time_p50_ms", "controller_time_p99_ms", "controller_time_max_ms", "sim_time_s",
+      "cpu_time_s"};
+  return names;
+}
+
+double ReadSummaryMetric(const nlohmann::json& s, const std::string& name) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!s.is_object()) return nan;
+  if (name == "lap_time_mean_s" || name == "laps_completed") {
+    if (!s.contains("laps") || !s["laps"].is_array()) return nan;
+    const nlohmann::json& laps = s["laps"];
+    if (name == "laps_completed") return static_cast<double>(laps.size());
+    if (laps.empty()) return nan;
+    double sum = 0.0;
+    for (const nlohmann::json& l : laps) {
+      if (!l.contains("time_s") || !l["time_s"].is_number()) return nan;
+      sum += l["time_s"].get<double>();
+    }
+    return sum / static_cast<double>(laps.size());
+  }
+  const std::string prefix = "controller_time_";
+  if (name.rfind(prefix, 0) == 0 && name.size() > prefix.size() + 3) {
+    const std::string key = name.substr(prefix.size(), name.size() - prefix.size() - 3);  // p50, p99, max
+    if (!s.contains("controller_time_ms") || !s["controller_time_ms"].is_object()) return nan;
+    const nlohmann::json& t = s["controller_time_ms"];
+    return t.contains(key) && t[key].is_number() ? t[key].get<double>() : nan;
+  }
+  if (!s.contains(name)) return nan;
+  const nlohmann::json& v = s[name];
+  if (v.is_boolean()) return v.get<bool>() ? 1.0 : 0.0;
+  if (v.is_number()) return v.get<double>();
+  return nan;
+}
+
+AbResult RunAb(const AbOptions& o, std::ostream* progress) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::runtime_error("ab: " + why);
+  std::string exe = o.executable;
+  if (exe == "/proc/self/exe") exe = std::filesystem::read_symlink("/proc/self/exe").string();
+  const int jobs = o.jobs > 0 ? o.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+  AbResult res;
+  for (int k = 0; k < o.seeds; ++k) res.seeds.push_back(o.first_seed + k);
+  for (std::int64_t seed : res.seeds) {
+    for (const char* side : {"a", "b"}) {
+      AbRun r;
+      r.side = side;
+      r.seed = seed;
+      r.dir = o.out_dir + "/" + side + "/seed_" + std::to_string(seed);
+      r.argv = SimArgs(o, r.side == "a" ? o.controller_a : o.controller_b, seed, r.dir);
+      res.runs.push_back(std::move(r));
+    }
+  }
+
+  const Clock::time_point t0 = Clock::now();
+  const int total = static_cast<int>(res.runs.size());
+  std::vector<pid_t> pids(res.runs.size(), 0);
+  std::vector<Clock::time_point> started(res.runs.size());
+  std::size_t next = 0;
+  int running = 0, done = 0;
+  auto elapsed = [&t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  PrintProgress(progress, 0, total, 0, 0.0);
+  while (done < total) {
+    while (running < jobs && next < res.runs.size()) {
+      AbRun& r = res.runs[next];
+      std::filesystem::create_directories(r.dir);
+      std::filesystem::remove(r.dir + "/summary.json");  // a stale summary must not count
+      pids[next] = Spawn(exe, r.argv, r.dir + "/sim_output.txt");
+      started[next] = Clock::now();
+      ++running;
+      ++next;
+    }
+    bool reaped = false;
+    for (std::size_t i = 0; i < next; ++i) {
+      if (pids[i] <= 0) continue;
+      int st = 0;
+      const pid_t w = waitpid(pids[i], &st, WNOHANG);
+      if (w == 0) continue;
+      if (w < 0 && errno == EINTR) continue;
+      AbRun& r = res.runs[i];
+      if (w < 0) {
+        r.reason = std::string("waitpid: ") + std::strerror(errno);
+      } else if (WIFEXITED(st)) {
+        r.exit_code = WEXITSTATUS(st);
+      } else if (WIFSIGNALED(st)) {
+        r.signal = WTERMSIG(st);
+      }
+      pids[i] = 0;
+      r.wall_time_s = std::chrono::duration<double>(Clock::now() - started[i]).count();
+      if (w >= 0) Finish(&r);
+      if (!r.completed) ++res.failed_runs;
+      --running;
+      ++done;
+      reaped = true;
+    }
+    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    PrintProgress(progress, done, total, res.failed_runs, elapsed());
+  }
+  if (progress != nullptr) *progress << "\n";
+  res.wall_time_s = elapsed();
+
+  for (const std::string& name : AbMetricNames()) {
+    AbMetric m;
+    m.name = name;
+    for (std::size_t k = 0; k < res.seeds.size(); ++k) {
+      const AbRun& ra = res.runs[2 * k];
+      const AbRun& rb = res.runs[2 * k + 1];
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      m.a.push_back(ra.completed ? ReadSummaryMetric(ra.summary, name) : nan);
+      m.b.push_back(rb.completed ? ReadSummaryMetric(rb.summary, name) : nan);
+    }
+    m.stats = ComputePairedStats(m.a, m.b, o.confidence);
+    res.metrics.push_back(std::move(m));
+  }
+  res.status = res.failed_runs == 0 ? "ok" : "incomplete";
+  std::ostringstream msg;
+  msg << total << " runs, " << res.failed_runs << " failed, " << std::fixed << std::setprecision(1) << res.wall_time_s
+      << " s wall with " << jobs << " jobs";
+  res.message = msg.str();
+  return res;
+}
+
+nlohmann::json AbResultJson(const AbOptions& o, const AbResult& r) {
+  nlohmann::json j;
+  j["status"] = r.status;
+  j["message"] = r.message;
+  auto side_info = [&r](const std::string& side, const std::string& controller) {
+    nlohmann::json s = {{"controller", controller}};
+    for (const AbRun& run : r.runs)
+      if (run.side == side && run.completed) {
+        s["controller_name"] = run.summary.value("controller", std::string());
+        s["controller_file"] = run.summary.value("controller_file", std::string());
+        break;
+      }
+    return s;
+  };
+  j["a"] = side_info("a", o.controller_a);
+  j["b"] = side_info("b", o.controller_b);
+  j["seeds"] = r.seeds;
+  j["confidence"] = o.confidence;
+  j["conditions"] = {{"track_file", o.track_file},
+                     {"raceline_file", o.raceline_file},
+                     {"vehicle_file", o.vehicle_file},
+                     {"plant_vehicle_file", o.plant_vehicle_file},
+                     {"sim_file", o.sim_file},
+                     {"supervisor_file", o.supervisor_file},
+                     {"laps", o.laps},
+                     {"v_max_mps", Num(o.v_max_mps)},
+                     {"max_time_s", Num(o.max_time_s)},
+                     {"faults", o.faults},
+                     {"extra_sim_args", o.extra_sim_args}};
+  j["failed_runs"] = r.failed_runs;
+  j["wall_time_s"] = r.wall_time_s;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const AbRun& run : r.runs) {
+    runs.push_back({{"side", run.side},
+                    {"seed", run.seed},
+                    {"dir", run.dir},
+                    {"argv", run.argv},
+                    {"exit_code", run.exit_code},
+                    {"signal", run.signal},
+                    {"completed", run.completed},
+                    {"status", run.status},
+                    {"reason", run.reason},
+                    {"message", run.summary.is_object() ? run.summary.value("message", std::string()) : std::string()},
+                    {"wall_time_s", run.wall_time_s}});
+  }
+  j["runs"] = runs;
+  nlohmann::json metrics = nlohmann::json::object();
+  for (const AbMetric& m : r.metrics) {
+    std::vector<double> d(m.a.size());
+    for (std::size_t k = 0; k < m.a.size(); ++k) d[k] = m.b[k] - m.a[k];
+    const PairedStats& s = m.stats;
+    metrics[m.name] = {{"a", NumVector(m.a)},
+                       {"b", NumVector(m.b)},
+                       {"diff_b_minus_a", NumVector(d)},
+                       {"pairs", s.pairs},
+                       {"pairs_missing", s.pairs_missing},
+                       {"mean_a", Num(s.mean_a)},
+                       {"mean_b", Num(s.mean_b)},
+                       {"mean_diff", Num(s.mean_diff)},
+                       {"sd_diff", Num(s.sd_diff)},
+                       {"t_quantile", Num(s.t_quantile)},
+                       {"ci_low", Num(s.ci_low)},
+                       {"ci_high", Num(s.ci_high)},
+                       {"significant", s.significant}};
+  }
+  j["metrics"] = metrics;
+  return j;
+}
+
+void PrintAbTable(const AbOptions& o, const AbResult& r, std::ostream& out) {
+  auto cell = [](double v) {
+    std::ostringstream s;
+    if (!std::isfinite(v)) s << "-";
+    else s << std::setprecision(4) << std::defaultfloat << v;
+    return s.str();
+  };
+  const int pct = static_cast<int>(std::lround(o.confidence * 100.0));
+  out << "chicane ab: A = " << o.controller_a << ", B = " << o.controller_b << ", " << r.seeds.size()
+      << " seeds: " << r.status << " (" << r.message << ")\n";
+  out << std::left << std::setw(26) << "metric" << std::right << std::setw(12) << "A mean" << std::setw(12)
+      << "B mean" << std::setw(12) << "B-A" << "  " << std::left << std::setw(26)
+      << (std::to_string(pct) + " % CI of B-A") << std::setw(6) << "sig" << "pairs\n";
+  for (const AbMetric& m : r.metrics) {
+    const PairedStats& s = m.stats;
+    const std::string ci = std::isfinite(s.ci_low) ? "[" + cell(s.ci_low) + ", " + cell(s.ci_high) + "]" : "-";
+    std::string pairs = std::to_string(s.pairs);
+    if (s.pairs_missing > 0) pairs += " (" + std::to_string(s.pairs_missing) + " missing)";
+    out << std::left << std::setw(26) << m.name << std::right << std::setw(12) << cell(s.mean_a) << std::setw(12)
+        << cell(s.mean_b) << std::setw(12) << cell(s.mean_diff) << "  " << std::left << std::setw(26) << ci
+        << std::setw(6) << (s.significant ? "yes" : "no") << pairs << "\n";
+  }
+  for (const AbRun& run : r.runs)
+    if (!run.completed)
+      out << "FAILED run " << run.side << " seed " << run.seed << ": " << run.reason << "\n";
+  out << std::right;
+}
+
+}  // namespace chicane::experiments

@@ -1,0 +1,135 @@
+// The A/B runner against the real `chicane sim` (CHICANE_EXE, built with the tests): short runs of
+// the baseline, 2 seeds per side, a few seconds of simulated time each.
+#include "experiments/ab/ab_runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace chicane::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+AbOptions ShortRun(const std::string& name, const std::string& a, const std::string& b) {
+  AbOptions o;
+  o.executable = CHICANE_EXE;
+  o.controller_a = a;
+  o.controller_b = b;
+  o.out_dir = testing::TempDir() + "/chicane_ab_" + name;
+  fs::remove_all(o.out_dir);
+  o.seeds = 2;
+  o.first_seed = 3;
+  o.jobs = 2;
+  o.laps = 1;
+  o.v_max_mps = 50.0;
+  o.max_time_s = 4.0;
+  o.log_rate_hz = 10.0;
+  return o;
+}
+
+const AbMetric& Metric(const AbResult& r, const std::string& name) {
+  for (const AbMetric& m : r.metrics)
+    if (m.name == name) return m;
+  throw std::runtime_error("no metric " + name);
+}
+
+TEST(AbRunnerTest, IdenticalControllersGiveZeroDifferencesAndTheJsonHasEverySeed) {
+  const std::string pp = std::string(CHICANE_SOURCE_DIR) + "/config/controllers/pp.yaml";
+  const AbOptions o = ShortRun("same", "pp", pp);
+  const AbResult r = RunAb(o, nullptr);
+  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.runs.size(), 4u);
+  for (const AbRun& run : r.runs) {
+    EXPECT_TRUE(run.completed) << run.side << " " << run.seed << ": " << run.reason;
+    EXPECT_EQ(run.exit_code, 2);        // the time limit ends the run before the lap: "timeout"
+    EXPECT_EQ(run.status, "timeout");
+    EXPECT_TRUE(fs::exists(run.dir + "/summary.json"));
+    EXPECT_EQ(run.summary.value("seed", -1), run.seed);
+  }
+  // The seeds differ (the noise changes the result), the sides of one seed do not.
+  const AbMetric& xte = Metric(r, "xte_rms_m");
+  EXPECT_NE(xte.a[0], xte.a[1]);
+  for (const char* name : {"xte_rms_m", "xte_max_abs_m", "heading_err_rms_rad", "speed_err_rms_mps",
+                                 "speed_mean_mps", "ay_max_mps2", "left_track", "min_boundary_margin_m"}) {
+    const AbMetric& m = Metric(r, name);
+    ASSERT_EQ(m.a.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_TRUE(std::isfinite(m.a[k])) << name;
+      EXPECT_EQ(m.a[k], m.b[k]) << name << " seed " << k;
+    }
+    EXPECT_EQ(m.stats.pairs, 2) << name;
+    EXPECT_EQ(m.stats.mean_diff, 0.0) << name;
+    EXPECT_EQ(m.stats.ci_low, 0.0) << name;
+    EXPECT_EQ(m.stats.ci_high, 0.0) << name;
+    EXPECT_FALSE(m.stats.significant) << name;
+  }
+  // No lap completed in 4 s: the lap time is missing on both sides, and says so.
+  EXPECT_EQ(Metric(r, "lap_time_mean_s").stats.pairs_missing, 2);
+  EXPECT_EQ(Metric(r, "laps_completed").stats.mean_a, 0.0);
+
+  const nlohmann::json j = AbResultJson(o, r);
+  EXPECT_EQ(j["status"], "ok");
+  EXPECT_EQ(j["seeds"], nlohmann::json::array({3, 4}));
+  EXPECT_EQ(j["runs"].size(), 4u);
+  EXPECT_EQ(j["a"]["controller_name"], "pp");
+  const nlohmann::json& jx = j["metrics"]["xte_rms_m"];
+  EXPECT_EQ(jx["a"].size(), 2u);
+  EXPECT_EQ(jx["diff_b_minus_a"][0].get<double>(), 0.0);
+  EXPECT_TRUE(jx.contains("ci_low") && jx.contains("ci_high") && jx.contains("t_quantile"));
+  EXPECT_NEAR(jx["t_quantile"].get<double>(), 12.7062, 1e-3);  // K - 1 = 1 degree of freedom
+  EXPECT_TRUE(j["metrics"]["lap_time_mean_s"]["mean_a"].is_null());
+}
+
+TEST(AbRunnerTest, TwoTuningsDifferAndAFailedRunIsReported) {
+  // B: the other reading of the PID's integral bound (a bigger integral term: less speed error).
+  AbOptions o = ShortRun("tunings", "pp", "pp_integral_state_limit");
+  const AbResult r = RunAb(o, nullptr);
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const AbMetric& v = Metric(r, "speed_err_mean_mps");
+  EXPECT_LT(v.stats.mean_diff, 0.0);
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_LT(v.b[k], v.a[k]);
+
+  // A controller file that does not exist: sim exits 1 on every B run; listed, never dropped.
+  o = ShortRun("failing", "pp", "no_such_controller_file.yaml");
+  o.seeds = 1;
+  const AbResult f = RunAb(o, nullptr);
+  EXPECT_EQ(f.status, "incomplete");
+  EXPECT_EQ(f.failed_runs, 1);
+  ASSERT_EQ(f.runs.size(), 2u);
+  EXPECT_TRUE(f.runs[0].completed);
+  EXPECT_FALSE(f.runs[1].completed);
+  EXPECT_EQ(f.runs[1].exit_code, 1);
+  EXPECT_NE(f.runs[1].reason.find("exit code 1"), std::string::npos) << f.runs[1].reason;
+  const AbMetric& x = Metric(f, "xte_rms_m");
+  EXPECT_TRUE(std::isfinite(x.a[0]));
+  EXPECT_TRUE(std::isnan(x.b[0]));
+  EXPECT_EQ(x.stats.pairs_missing, 1);
+  std::ostringstream table;
+  PrintAbTable(o, f, table);
+  EXPECT_NE(table.str().find("FAILED run b seed 3"), std::string::npos) << table.str();
+  const nlohmann::json j = AbResultJson(o, f);
+  EXPECT_EQ(j["failed_runs"], 1);
+  EXPECT_EQ(j["runs"][1]["completed"], false);
+}
+
+TEST(AbOptionsTest, Validation) {
+  AbOptions o;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));  // no --out
+  o.out_dir = "x";
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.seeds = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.seeds = 2;
+  o.max_time_s = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+}  // namespace
+}  // namespace chicane::experiments

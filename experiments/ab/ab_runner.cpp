@@ -208,6 +208,7 @@ AbResult RunAb(const AbOptions& o, std::ostream* progress) {
   int running = 0, done = 0;
   auto elapsed = [&t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   PrintProgress(progress, 0, total, 0, 0.0);
+  double last_progress_s = 0.0;
   while (done < total) {
     while (running < jobs && next < res.runs.size()) {
       AbRun& r = res.runs[next];
@@ -242,7 +243,12 @@ AbResult RunAb(const AbOptions& o, std::ostream* progress) {
       reaped = true;
     }
     if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    PrintProgress(progress, done, total, res.failed_runs, elapsed());
+    // Redraw when a run finished, else twice a second (stderr may be a file).
+    const double now_s = elapsed();
+    if (reaped || now_s - last_progress_s >= 0.5) {
+      PrintProgress(progress, done, total, res.failed_runs, now_s);
+      last_progress_s = now_s;
+    }
   }
   if (progress != nullptr) *progress << "\n";
   res.wall_time_s = elapsed();

@@ -47,7 +47,10 @@ solver:
   tolerance: 1.0e-6
   cold_max_iterations: 300         # Prepare(), before engagement
   max_iterations: 20               # per warm solve (the deterministic cap in simulation)
-  max_solve_time_s: 0.015          # hard wall-time cap per warm solve (0 disables), checked between iterations
+  # Wall-time cap per warm solve, checked between iterations (the code's default, for the car, is
+  # 0.015 s). 0 here: simulation stays deterministic with the iteration cap above; one iteration
+  # costs ~20 ms CPU on the 2-core VM, so a 15 ms cap would stop every solve after one iteration.
+  max_solve_time_s: 0.0
   degraded_max_violation: 1.0e-3   # a capped iterate is used if its dynamics residual is below this
   max_consecutive_failures: 5      # then the controller requests a controlled stop
   print_level: 0

@@ -9,9 +9,10 @@
 namespace chicane::control::mpc {
 namespace {
 
-TEST(MpcConfigTest, ShippedFileHoldsTheDocumentedDefaults) {
+TEST(MpcConfigTest, ShippedFileHoldsTheDocumentedDefaultsWithoutTheWallCap) {
   const MpcControllerOptions o = LoadMpcControllerOptions(models::SourceDir() + "/config/controllers/mpc.yaml");
-  const MpcControllerOptions d;
+  MpcControllerOptions d;
+  d.nmpc.max_solve_time_s = 0.0;  // the shipped file is for deterministic simulation
   EXPECT_EQ(o.name, "mpc");
   EXPECT_EQ(o.fallback, "pp");
   EXPECT_EQ(MpcControllerOptionsToYaml(o), MpcControllerOptionsToYaml(d));

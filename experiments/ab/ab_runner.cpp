@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -146,8 +147,8 @@ const std::vector<std::string>& AbMetricNames() {
       "xte_rms_m",          "xte_max_abs_m",          "heading_err_rms_rad",     "heading_err_max_abs_rad",
       "speed_err_rms_mps",  "speed_err_mean_mps",     "speed_mean_mps",          "ay_max_mps2",
       "lap_time_mean_s",    "laps_completed",         "left_track",              "min_boundary_margin_m",
-      "controller_time_p50_ms", "controller_time_p99_ms", "controller_time_max_ms", "sim_time_s",
-      "cpu_time_s"};
+      "samples",            "controller_time_p50_ms", "controller_time_p99_ms", "controller_time_max_ms",
+      "sim_time_s",         "cpu_time_s"};
   return names;
 }
 
@@ -353,6 +354,16 @@ void PrintAbTable(const AbOptions& o, const AbResult& r, std::ostream& out) {
   const int pct = static_cast<int>(std::lround(o.confidence * 100.0));
   out << "chicane ab: A = " << o.controller_a << ", B = " << o.controller_b << ", " << r.seeds.size()
       << " seeds: " << r.status << " (" << r.message << ")\n";
+  // Outcomes per side first: the metrics cover only the samples while nominal or in caution, so a
+  // side that stopped early (or left the track) is measured over a shorter stretch.
+  for (const char* side : {"a", "b"}) {
+    std::map<std::string, int> counts;
+    for (const AbRun& run : r.runs)
+      if (run.side == side) ++counts[run.completed ? run.status : "FAILED"];
+    out << "  " << (std::string(side) == "a" ? "A" : "B") << " outcomes:";
+    for (const auto& [status, n] : counts) out << " " << status << " x" << n;
+    out << "\n";
+  }
   out << std::left << std::setw(26) << "metric" << std::right << std::setw(12) << "A mean" << std::setw(12)
       << "B mean" << std::setw(12) << "B-A" << "  " << std::left << std::setw(26)
       << (std::to_string(pct) + " % CI of B-A") << std::setw(6) << "sig" << "pairs\n";

@@ -79,7 +79,8 @@ struct AbResult {
 };
 
 /// The metrics compared, in table order. Each is read from a summary.json: the top-level numeric
-/// fields of that name, `left_track` as 0/1, `lap_time_mean_s` = mean of laps[].time_s (missing
+/// fields of that name (the tracking metrics and `samples` cover only the time while nominal or
+/// in caution, so compare `samples` and `sim_time_s` when a side stopped early), `left_track` as 0/1, `lap_time_mean_s` = mean of laps[].time_s (missing
 /// when no lap was completed), `laps_completed`, and controller_time_ms.{p50,p99,max} as
 /// controller_time_{p50,p99,max}_ms.
 const std::vector<std::string>& AbMetricNames();

@@ -113,6 +113,8 @@ TEST(AbRunnerTest, TwoTuningsDifferAndAFailedRunIsReported) {
   std::ostringstream table;
   PrintAbTable(o, f, table);
   EXPECT_NE(table.str().find("FAILED run b seed 3"), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find("A outcomes: timeout x1"), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find("B outcomes: FAILED x1"), std::string::npos) << table.str();
   const nlohmann::json j = AbResultJson(o, f);
   EXPECT_EQ(j["failed_runs"], 1);
   EXPECT_EQ(j["runs"][1]["completed"], false);

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 namespace chicane::models {
@@ -67,7 +66,10 @@ TEST(VehicleParams, UnknownKeyNamesFileLineAndKey) {
 }
 
 TEST(VehicleParams, MissingKeyIsNamed) {
-  const std::string text = std::regex_replace(DefaultText(), std::regex("  yaw_inertia_kg_m2:[^\n]*\n"), "");
+  std::string text = DefaultText();
+  const auto begin = text.find("  yaw_inertia_kg_m2:");
+  ASSERT_NE(begin, std::string::npos);
+  text.erase(begin, text.find('\n', begin) + 1 - begin);
   const std::string e = ErrorOf(text);
   EXPECT_NE(e.find("chassis.yaw_inertia_kg_m2"), std::string::npos) << e;
   EXPECT_NE(e.find("missing"), std::string::npos) << e;

@@ -32,6 +32,7 @@ if(CHICANE_BUILD_TESTS)
   enable_testing()
 endif()
 
+add_subdirectory(common)
 add_subdirectory(models)
 add_subdirectory(actuation)
 add_subdirectory(estimation)

@@ -1,5 +1,7 @@
 #include "planning/min_curvature.h"
 
+#include "common/ipopt_lock.h"
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -7,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
 
 namespace chicane::planning {
@@ -258,7 +261,11 @@ MinCurvatureResult OptimizeMinCurvature(const Track& track_in, const MinCurvatur
         qp->lo[si] = std::max(lb[si] - alpha[si], -trust);
         qp->hi[si] = std::min(ub[si] - alpha[si], trust);
       }
-      const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(qp);
+      Ipopt::ApplicationReturnStatus st;
+      {
+        std::lock_guard<std::mutex> lock(common::IpoptMutex());
+        st = app->OptimizeTNLP(qp);
+      }
       Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics();
       if (Ipopt::IsValid(stats)) res.ipopt_iterations += stats->IterationCount();
       if (st != Ipopt::Solve_Succeeded && st != Ipopt::Solved_To_Acceptable_Level) {

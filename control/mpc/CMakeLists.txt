@@ -2,7 +2,7 @@
 chicane_library(chicane_mpc
   SOURCES path_reference.cpp nmpc_options.cpp nmpc_problem.cpp ipopt_solver.cpp nmpc_controller.cpp
           mpc_controller.cpp mpc_config.cpp
-  DEPS chicane_models chicane_control PkgConfig::IPOPT)
+  DEPS chicane_common chicane_models chicane_control PkgConfig::IPOPT)
 
 chicane_benchmark(nmpc_benchmark
   SOURCES bench/nmpc_benchmark.cpp

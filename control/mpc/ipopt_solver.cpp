@@ -1,5 +1,7 @@
 #include "control/mpc/ipopt_solver.h"
 
+#include "common/ipopt_lock.h"
+
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
@@ -9,13 +11,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 namespace chicane::control::mpc {
-
-std::mutex& IpoptMutex() {
-  static std::mutex m;
-  return m;
-}
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -218,7 +216,7 @@ SolveStats IpoptSolver::Solve(const PrimalDual& start, bool warm, int max_iterat
 
   Ipopt::ApplicationReturnStatus status;
   {
-    std::lock_guard<std::mutex> lock(IpoptMutex());
+    std::lock_guard<std::mutex> lock(common::IpoptMutex());
     const double cpu0 = ThreadCpuSeconds();
     t.t_start = Clock::now();
     t.t_last_iter = t.t_start;

@@ -1,11 +1,9 @@
 #pragma once
 // Ipopt for the MPC's NLP: the TNLP adapter, warm starts from a stored primal-dual point, the
 // per-solve caps (iterations; wall time enforced in the intermediate callback, since Ipopt 3.11
-// has no max_wall_time), and the process-wide lock that serialises every Ipopt solve (MUMPS is
-// not thread-safe: two solves at once abort the process).
+// has no max_wall_time). Every solve holds common::IpoptMutex() (common/ipopt_lock.h).
 
 #include <chrono>
-#include <mutex>
 #include <vector>
 
 #include "control/mpc/nmpc_problem.h"
@@ -17,9 +15,6 @@ class SmartPtr;
 }  // namespace Ipopt
 
 namespace chicane::control::mpc {
-
-/// The one lock every Ipopt solve in this process holds.
-std::mutex& IpoptMutex();
 
 enum class SolveOutcome {
   kConverged,         ///< Ipopt reached its tolerance (or its acceptable level)

@@ -1,12 +1,18 @@
 // Minimum-curvature raceline: the curvature gradient against finite differences, the analytic
-// optimum on a circular track, and IMS: inside the bounds, less curvature than the centre line.
+// optimum on a circular track, IMS: inside the bounds, less curvature than the centre line, and
+// every solve holding the process-wide Ipopt lock.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <cstdio>
 #include <random>
+#include <thread>
 
+#include "common/ipopt_lock.h"
 #include "planning/geometry.h"
 #include "models/vehicle_params.h"
 #include "planning/min_curvature.h"
@@ -75,6 +81,27 @@ TEST(MinCurvatureTest, CircleGoesToTheOutsideBound) {
   // The discrete curvature of the resampled chords carries millimetre radial noise through the second
   // difference (about 0.1 m at 3 m steps): 1 % on the maximum.
   EXPECT_NEAR(res.kappa_max_raceline_radpm, 1.0 / (r + w - keep), 0.01 / (r + w - keep));
+}
+
+TEST(MinCurvatureTest, SolvesHoldTheProcessWideIpoptLock) {
+  // MUMPS is not thread-safe, so the raceline's QPs take common::IpoptMutex() like the MPC's NLPs:
+  // while this thread holds it, the solve in the other thread cannot finish (unlocked it takes
+  // ~0.3 s, so a missing lock shows here); once released, it does.
+  std::unique_lock<std::mutex> held(common::IpoptMutex());
+  std::atomic<bool> done{false};
+  MinCurvatureResult res;
+  std::thread solver([&] {
+    MinCurvatureOptions o;
+    o.smoothing_sigma_m = 0.0;
+    res = OptimizeMinCurvature(CircleTrack(100.0, 6.0, 400), o);
+    done = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_FALSE(done.load());
+  held.unlock();
+  solver.join();
+  EXPECT_TRUE(done.load());
+  EXPECT_EQ(res.status, MinCurvatureResult::Status::kConverged) << res.BriefReport();
 }
 
 TEST(MinCurvatureTest, ImsRacelineStaysInsideAndCurvesLess) {

@@ -62,6 +62,11 @@ class NmpcProblem {
   void SetData(const PathReference* ref, const PathState<double>& z_init, const InputVector<double>& u_prev,
                int gear) noexcept;
 
+  /// Additive model error used by the prediction (constant over the horizon; zero by default).
+  /// Kept until changed; applies to every later evaluation.
+  void SetDisturbance(const PredictionDisturbance& d) noexcept { ctx_.disturbance = d; }
+  const PredictionDisturbance& disturbance() const { return ctx_.disturbance; }
+
   int horizon() const { return n_; }
   int num_variables() const { return kStride * n_ + kNumPathStates + 1; }
   int num_constraints() const { return kNumPathStates + kRowsPerStage * n_ + 2; }

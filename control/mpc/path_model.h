@@ -28,16 +28,27 @@ using PathState = std::array<T, kNumPathStates>;
 template <typename T>
 using InputVector = std::array<T, kNumInputs>;
 
+/// Additive model error of the prediction ("disturbance"), constant over the horizon: added to
+/// the model's body accelerations (derivatives of vx, vy, r). Offset-free MPC estimates it from
+/// the measured prediction error. Constant terms: the Jacobian and Hessian are unchanged.
+struct PredictionDisturbance {
+  double vx_dot_mps2 = 0.0;        ///< added to d vx / dt (body frame)
+  double vy_dot_mps2 = 0.0;        ///< added to d vy / dt (body frame)
+  double yaw_accel_radps2 = 0.0;   ///< added to d r / dt
+};
+
 /// What the model needs besides state and input, fixed over a solve.
 struct ModelContext {
   const models::VehicleParams* params = nullptr;
   const PathReference* ref = nullptr;
   int gear = 1;                 ///< held over the horizon
   double friction_scale = 1.0;  ///< the controller's belief of the road friction
+  PredictionDisturbance disturbance;  ///< additive model error, zero by default
 };
 
 /// The body part: the shared model's derivative of vx, vy, r and the actuator states (slots
-/// kVx..kBrakeRear of *zdot; the other slots are left alone). Depends on s only through the bank.
+/// kVx..kBrakeRear of *zdot; the other slots are left alone), plus the context's additive
+/// disturbance on vx, vy, r. Depends on s only through the bank.
 template <typename T>
 void ComputeBodyDerivative(const ModelContext& c, const PathState<T>& z, const InputVector<T>& u, PathState<T>* zdot,
                            models::ModelOutputs<T>* outputs = nullptr) {
@@ -59,6 +70,9 @@ void ComputeBodyDerivative(const ModelContext& c, const PathState<T>& z, const I
   models::StateVector<T> xdot;
   models::ComputeStateDerivative(*c.params, x, in, road, &xdot, outputs);
   for (int i = models::kVx; i < kNumPathStates; ++i) (*zdot)[static_cast<std::size_t>(i)] = xdot[i];
+  (*zdot)[models::kVx] += c.disturbance.vx_dot_mps2;
+  (*zdot)[models::kVy] += c.disturbance.vy_dot_mps2;
+  (*zdot)[models::kYawRate] += c.disturbance.yaw_accel_radps2;
 }
 
 /// The path-coordinate kinematics (slots kS, kN, kMu of *zdot): the only equations of this folder.

@@ -1,7 +1,7 @@
 // The NLP's exact derivatives against finite differences of the NLP's own functions at a random
 // point (fixed seed): objective gradient, constraint Jacobian (dense comparison, so a missing
 // sparsity entry fails too), and the Hessian of the Lagrangian against second differences of the
-// Lagrangian's value.
+// Lagrangian's value. The prediction carries a non-zero additive disturbance throughout.
 
 #include <gtest/gtest.h>
 
@@ -67,6 +67,9 @@ class NmpcDerivativesTest : public ::testing::Test {
       x[static_cast<std::size_t>(problem->SlackTrack(k))] = 0.3 + 0.2 * uni(rng);
     }
     problem->SetData(&ref, z0, InputVector<double>{0.012, 28.0, 200.0}, 6);
+    // A non-zero additive model error: constant terms, so the exact derivatives must not change
+    // form, but the forward passes run through the disturbed values.
+    problem->SetDisturbance(PredictionDisturbance{0.35, -0.25, 0.15});
     lambda.resize(static_cast<std::size_t>(problem->num_constraints()));
     for (double& l : lambda) l = uni(rng);
   }

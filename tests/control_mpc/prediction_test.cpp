@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -30,7 +31,32 @@ struct Case {
 /// 0.1 ms world-frame reference, each state divided by its accuracy target: 1 mm in s and n,
 /// 1e-4 rad in heading error and steering, 1e-3 m/s in vx and vy, 1e-3 rad/s in yaw rate,
 /// 0.01 % throttle, 1 kPa brake pressure. Below 1 means within every target.
-double ScaledIntervalError(const models::VehicleParams& p, const Case& c, int substeps, double dt) {
+/// Fine classical RK4 in world coordinates of the shared model plus an additive body-acceleration
+/// disturbance (the independent truth for PredictionDisturbance).
+void IntegrateWorldDisturbed(const models::VehicleParams& p, const models::Input<double>& u,
+                             const PredictionDisturbance& d, double duration_s, double h_max_s,
+                             models::StateVector<double>* x) {
+  const int steps = std::max(1, static_cast<int>(std::ceil(duration_s / h_max_s - 1e-9)));
+  const double h = duration_s / steps;
+  auto f = [&](const models::StateVector<double>& xs, models::StateVector<double>* xdot) {
+    models::ComputeStateDerivative(p, xs, u, models::Road<double>{}, xdot);
+    (*xdot)[models::kVx] += d.vx_dot_mps2;
+    (*xdot)[models::kVy] += d.vy_dot_mps2;
+    (*xdot)[models::kYawRate] += d.yaw_accel_radps2;
+  };
+  models::StateVector<double> k1, k2, k3, k4;
+  for (int i = 0; i < steps; ++i) {
+    f(*x, &k1);
+    f(*x + 0.5 * h * k1, &k2);
+    f(*x + 0.5 * h * k2, &k3);
+    f(*x + h * k3, &k4);
+    *x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+}
+
+/// d_model is the MPC's disturbance, d_truth the one added to the world-frame reference.
+double ScaledIntervalError(const models::VehicleParams& p, const Case& c, int substeps, double dt,
+                           const PredictionDisturbance& d_model = {}, const PredictionDisturbance& d_truth = {}) {
   SyntheticPath path;
   path.radius_m = c.radius_m;
   const PathReference ref = path.Reference(0.0, 200, 2.0);
@@ -56,11 +82,12 @@ double ScaledIntervalError(const models::VehicleParams& p, const Case& c, int su
   ctx.params = &p;
   ctx.ref = &ref;
   ctx.gear = u.gear;
+  ctx.disturbance = d_model;
   const PathState<double> z0 = testing::ToPathState(path, x, 0.0);
   PathState<double> z1;
   IntegrateInterval(ctx, z0, InputVector<double>{c.steer_cmd_rad, c.throttle_pct, c.brake_kPa}, dt, substeps, &z1);
 
-  testing::IntegrateWorld(p, u, dt, 1e-4, &x);
+  IntegrateWorldDisturbed(p, u, d_truth, dt, 1e-4, &x);
   const PathState<double> z_ref = testing::ToPathState(path, x, 0.0);
   double worst = 0.0;
   for (int i = 0; i < kNumPathStates; ++i) {
@@ -100,6 +127,56 @@ TEST_F(PredictionTest, SingleFiftyMillisecondStepIsNotAccurateAtLowSpeed) {
   const double one = ScaledIntervalError(p, c, 1, opt.interval_s);
   const double def = ScaledIntervalError(p, c, opt.substeps_per_interval, opt.interval_s);
   EXPECT_GT(one, 10.0 * def);
+}
+
+TEST_F(PredictionTest, DisturbanceShiftsOneIntervalByItsIntegral) {
+  // A constant additive acceleration a on vx over one interval dt changes vx by a dt and s by
+  // a dt^2 / 2 to first order (the model's own d(vx')/d(vx) ~ 0.1 1/s is the next order).
+  const NmpcOptions opt;
+  const double dt = opt.interval_s;
+  SyntheticPath path;
+  const PathReference ref = path.Reference(0.0, 200, 2.0);
+  ModelContext ctx;
+  ctx.params = &p;
+  ctx.ref = &ref;
+  ctx.gear = 6;
+  PathState<double> z0{};
+  z0[kS] = 20.0;
+  z0[models::kVx] = 56.0;
+  z0[models::kThrottle] = 30.0;
+  const InputVector<double> u{0.0, 30.0, 0.0};
+  PathState<double> nominal, disturbed;
+  IntegrateInterval(ctx, z0, u, dt, opt.substeps_per_interval, &nominal);
+  const double a = 0.4;
+  ctx.disturbance.vx_dot_mps2 = a;
+  IntegrateInterval(ctx, z0, u, dt, opt.substeps_per_interval, &disturbed);
+  EXPECT_NEAR(disturbed[models::kVx] - nominal[models::kVx], a * dt, 0.02 * a * dt);
+  EXPECT_NEAR(disturbed[kS] - nominal[kS], 0.5 * a * dt * dt, 0.05 * 0.5 * a * dt * dt);
+  EXPECT_NEAR(disturbed[kN], nominal[kN], 1e-9);
+  EXPECT_NEAR(disturbed[models::kVy], nominal[models::kVy], 1e-9);
+  // A yaw acceleration b changes r by b dt and mu by b dt^2 / 2 to first order (the lateral
+  // dynamics respond within the interval: a looser bound).
+  ctx.disturbance = PredictionDisturbance{};
+  const double b = 0.2;
+  ctx.disturbance.yaw_accel_radps2 = b;
+  IntegrateInterval(ctx, z0, u, dt, opt.substeps_per_interval, &disturbed);
+  EXPECT_NEAR(disturbed[models::kYawRate] - nominal[models::kYawRate], b * dt, 0.5 * b * dt);
+  EXPECT_GT(disturbed[models::kYawRate] - nominal[models::kYawRate], 0.0);
+  EXPECT_NEAR(disturbed[kMu] - nominal[kMu], 0.5 * b * dt * dt, 0.5 * 0.5 * b * dt * dt);
+}
+
+TEST_F(PredictionTest, DisturbedIntervalMatchesFineWorldFrameReferenceWithTheSameDisturbance) {
+  // All three terms at once, in transients on a circle: the path-coordinate prediction with the
+  // disturbance equals the world-frame model with the same additive accelerations, within the
+  // accuracy targets; the disturbance itself moves the prediction by far more than the targets.
+  const NmpcOptions opt;
+  const PredictionDisturbance d{0.3, -0.4, 0.2};
+  for (double v : {opt.min_engage_speed_mps, 56.0}) {
+    const Case c{400.0, v, 0.02, 40.0, 0.0};
+    EXPECT_LT(ScaledIntervalError(p, c, opt.substeps_per_interval, opt.interval_s, d, d), 1.0) << "speed " << v;
+    // The undisturbed prediction against the disturbed truth: clearly outside the targets.
+    EXPECT_GT(ScaledIntervalError(p, c, opt.substeps_per_interval, opt.interval_s, {}, d), 5.0) << "speed " << v;
+  }
 }
 
 TEST_F(PredictionTest, PathKinematicsOfAStraightRunAreExact) {

@@ -1,6 +1,6 @@
 chicane_test(actuation_test
-  SOURCES dbc_parse_test.cpp signal_codec_test.cpp raptor_interface_test.cpp transport_test.cpp candump_log_test.cpp alloc_counter.cpp
-  DEPS chicane_actuation chicane_models)
+  SOURCES dbc_parse_test.cpp signal_codec_test.cpp raptor_interface_test.cpp transport_test.cpp candump_log_test.cpp
+  DEPS chicane_actuation chicane_models chicane_alloc_counter)
 
 # The command line on a small hand-made log (frames worked out in signal_codec_test.cpp).
 if(TARGET chicane)

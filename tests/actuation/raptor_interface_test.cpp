@@ -18,7 +18,7 @@
 #include "actuation/raptor_config.h"
 #include "actuation/raptor_interface.h"
 #include "models/vehicle_params.h"
-#include "tests/actuation/alloc_counter.h"
+#include "tests/common/alloc_counter.h"
 #include "tests/actuation/test_util.h"
 
 
@@ -364,17 +364,17 @@ TEST_F(Raptor, ExecutedVersusIntendedCheck) {
 TEST_F(Raptor, RealTimeCallsAllocateNothing) {
   const CanFrame report = codec_.Encode("wheel_speed_report", {{"wheel_speed_FL", 100.0}}, nullptr);
   const CanFrame misc = codec_.Encode("misc_report", {{"sys_state", 9}}, nullptr);
-  const long before = testing::AllocationCount();
+  const long before = test::AllocationCount();
   for (int i = 0; i < 100; ++i) {
     raptor_.SetCommand({0.01 * i, 10.0, 100.0, 0.0, 2});
     raptor_.OnFrame(report);
     raptor_.OnFrame(misc);
     raptor_.EncodeCycle(0.01 * i, frames_);
   }
-  EXPECT_EQ(testing::AllocationCount() - before, 0);
+  EXPECT_EQ(test::AllocationCount() - before, 0);
   // The counter does see allocations.
   auto* probe = new std::vector<int>(16);
-  EXPECT_GE(testing::AllocationCount() - before, 2);
+  EXPECT_GE(test::AllocationCount() - before, 2);
   delete probe;
 }
 

@@ -2,36 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 
 #include "control/baseline_controller.h"
 #include "control/supervisor_config.h"
 #include "path_fixtures.h"
-
-// Counts heap allocations so a test can show that Step() makes none. Not under AddressSanitizer,
-// which owns operator new itself (the test is skipped there).
-#if defined(__SANITIZE_ADDRESS__)
-#define CHICANE_COUNT_ALLOCATIONS 0
-#else
-#define CHICANE_COUNT_ALLOCATIONS 1
-#endif
-namespace {
-std::atomic<long> g_allocations{0};
-}
-#if CHICANE_COUNT_ALLOCATIONS
-// The replacement pairs malloc with free on purpose; GCC cannot see that once it inlines them.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
+#include "tests/common/alloc_counter.h"
 
 namespace chicane::control {
 namespace {
@@ -271,15 +247,14 @@ TEST_F(SupervisorTest, StandstillEndsTheStopInControlledShutdown) {
 }
 
 TEST_F(SupervisorTest, StepAllocatesNothing) {
-  if (!CHICANE_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under AddressSanitizer";
   StepAt(0.0);
-  const long before = g_allocations.load();
+  const long before = test::AllocationCount();
   for (int k = 1; k < 200; ++k) {
     in_.track_flag = (k / 40) % 2 ? TrackFlag::kYellow : TrackFlag::kGreen;
     in_.joystick.override_active = (k % 50) > 45;
     StepAt(0.02 * k, k > 150 ? 0.5 : 0.0);  // includes a localization loss and stop path building
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(test::AllocationCount(), before);
   EXPECT_GT(sup_.events().size(), 5u);
 }
 

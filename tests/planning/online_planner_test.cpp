@@ -3,36 +3,13 @@
 // request and timeouts, the raceline-switch blend, and no allocation in the cycle.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <random>
 
 #include "models/vehicle_params.h"
 #include "planning/online_planner.h"
 #include "planning/raceline.h"
-
-// Counting global allocator: the planner's cycle must not call it. GCC sees the replaced
-// operators inline as malloc/free and warns about new/delete pairs it cannot match; they match.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "tests/common/alloc_counter.h"
 
 namespace chicane::planning {
 namespace {
@@ -365,7 +342,7 @@ TEST_F(PlannerTest, CycleAllocatesNothing) {
   LocalPath path;
   PlannerInput in = InputAt(100.0, 0.5, 0.0, 80.0, planner);
   planner.Step(in, &path);
-  const long before = g_allocations.load();
+  const long before = test::AllocationCount();
   double u = 100.0;
   for (int k = 1; k < 500; ++k) {
     PlannerInput q = InputAt(u, 0.5, 0.02 * k, 80.0, planner);  // InputAt itself does not allocate
@@ -375,7 +352,7 @@ TEST_F(PlannerTest, CycleAllocatesNothing) {
     planner.Step(q, &path);
     u += 80.0 * 0.02;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::AllocationCount() - before, 0);
 }
 
 TEST_F(PlannerTest, NoPathOnNonFinitePose) {

@@ -5,7 +5,7 @@ chicane_test(sim_test
 # Its own program: it replaces operator new and (without ASan) malloc for the whole process.
 chicane_test(sim_allocation_test
   SOURCES allocation_test.cpp
-  DEPS chicane_sim)
+  DEPS chicane_sim chicane_alloc_counter)
 
 # The command wiring: `chicane maneuver` runs and prints the steady-state fields as JSON.
 if(TARGET chicane)

@@ -1,47 +1,23 @@
 // The step loops allocate nothing after set-up: every integrator's Advance(), Plant::Step() and a
-// Scheduler run with the plant. Counted with a replaced global operator new (all C++ allocations)
-// and, where the build has no AddressSanitizer (which owns malloc), with malloc/calloc/realloc
-// wrappers over glibc's, which also see SUNDIALS' C allocations.
+// Scheduler run with the plant. Counted with the replaced global operator new of
+// tests/common/alloc_counter.h (all C++ allocations) and, where the build has no AddressSanitizer
+// (which owns malloc), with malloc/calloc/realloc wrappers over glibc's, which also see SUNDIALS'
+// C allocations.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <new>
 
 #include "models/single_track.h"
 #include "models/vehicle_params.h"
 #include "sim/integrator.h"
 #include "sim/plant.h"
 #include "sim/scheduler.h"
+#include "tests/common/alloc_counter.h"
 
 namespace {
 bool g_counting = false;
-long g_news = 0;
 long g_mallocs = 0;
 }  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_news;
-  void* p = std::malloc(n == 0 ? 1 : n);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  if (g_counting) ++g_news;
-  const std::size_t al = static_cast<std::size_t>(a);
-  void* p = std::aligned_alloc(al, (n + al - 1) / al * al);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 #if defined(__SANITIZE_ADDRESS__)
 #define CHICANE_COUNT_MALLOC 0
@@ -75,11 +51,11 @@ struct Counted {
 
 template <typename F>
 Counted Count(F&& f) {
-  g_news = g_mallocs = 0;
+  g_mallocs = 0;
   g_counting = true;
-  f();
+  const long news = test::AllocationsDuring(f);
   g_counting = false;
-  return {g_news, g_mallocs};
+  return {news, g_mallocs};
 }
 
 models::StateVector<double> Cruising() {

@@ -3,5 +3,4 @@
 # shared vehicle model (sim::Plant) through the whole CAN path.
 chicane_test(sim_raptor_test
   SOURCES raptor_emulator_test.cpp can_writer_test.cpp freeze_in_corner_test.cpp
-          ${PROJECT_SOURCE_DIR}/tests/actuation/alloc_counter.cpp
-  DEPS chicane_raptor_emulator chicane_actuation chicane_sim chicane_models)
+  DEPS chicane_raptor_emulator chicane_actuation chicane_sim chicane_models chicane_alloc_counter)

@@ -12,7 +12,7 @@
 #include "actuation/raptor_config.h"
 #include "actuation/raptor_interface.h"
 #include "sim/raptor_emulator.h"
-#include "tests/actuation/alloc_counter.h"
+#include "tests/common/alloc_counter.h"
 #include "tests/sim_raptor/loop.h"
 
 namespace chicane::sim {
@@ -172,9 +172,9 @@ TEST(RaptorEmulator, WrongLengthCommandsRejectedAndNotAHeartbeat) {
 TEST(RaptorEmulator, StepAllocatesNothing) {
   Loop loop("config/can/raptor_v14.yaml");
   loop.DriveToRace();
-  const long before = actuation::testing::AllocationCount();
+  const long before = test::AllocationCount();
   loop.Run(0.5);
-  EXPECT_EQ(actuation::testing::AllocationCount() - before, 0);
+  EXPECT_EQ(test::AllocationCount() - before, 0);
 }
 
 TEST(RaptorEmulator, OptionsValidated) {

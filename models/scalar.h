@@ -86,3 +86,7 @@ T SmoothStep(const T& x, double lo, double hi) {
 
 }  // namespace math
 }  // namespace chicane::models
+
+// The second-order forward scalar (value, gradient, Hessian) for exact Hessians; declared with
+// the other scalars so its math:: overloads are visible wherever the model's templates are.
+#include "models/second_order.h"

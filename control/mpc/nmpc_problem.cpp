@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "models/scalar.h"
+#include "models/second_order.h"
 
 namespace chicane::control::mpc {
 namespace {
@@ -15,21 +16,6 @@ constexpr int kNw = kNz + kNu;  // arguments of one interval map
 using Ad13 = models::AutoDiff<kNw>;
 using Ad10 = models::AutoDiff<kNz>;
 
-/// Seeds a nested AutoDiff variable: value v (physical), derivative `scale` along direction i in
-/// both levels, so the result's derivatives are with respect to the NLP (scaled) variable.
-template <int N>
-Eigen::AutoDiffScalar<Eigen::Matrix<models::AutoDiff<N>, N, 1>> SeedSecondOrder(double v, double scale, int i) {
-  using Inner = models::AutoDiff<N>;
-  using InnerDer = Eigen::Matrix<double, N, 1>;
-  Eigen::AutoDiffScalar<Eigen::Matrix<Inner, N, 1>> x;
-  InnerDer unit = InnerDer::Zero();
-  unit[i] = scale;
-  x.value() = Inner(v, unit);
-  for (int j = 0; j < N; ++j) x.derivatives()[j] = Inner(0.0, InnerDer::Zero());
-  x.derivatives()[i] = Inner(scale, InnerDer::Zero());
-  return x;
-}
-
 template <int N>
 models::AutoDiff<N> SeedFirstOrder(double v, double scale, int i) {
   Eigen::Matrix<double, N, 1> unit = Eigen::Matrix<double, N, 1>::Zero();
@@ -38,16 +24,6 @@ models::AutoDiff<N> SeedFirstOrder(double v, double scale, int i) {
 }
 
 int Tri(int a, int b) { return a * (a + 1) / 2 + b; }  // a >= b
-
-/// Nested AutoDiff over N chosen arguments: Var() seeds argument slot i in both levels, Const()
-/// is a constant.
-template <int N>
-struct Nested {
-  using Inner = models::AutoDiff<N>;
-  using Outer = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, N, 1>>;
-  static Outer Var(double v, int i) { return SeedSecondOrder<N>(v, 1.0, i); }
-  static Outer Const(double v) { return Outer(Inner(v, Eigen::Matrix<double, N, 1>::Zero())); }
-};
 
 // Arguments (indices into (z, u), 13 slots) that enter the model nonlinearly. Throttle and brake
 // commands enter only their first-order lags (linear): their second derivatives are zero.
@@ -60,6 +36,35 @@ constexpr std::array<int, 8> kTyreArgs = {kS, models::kVx, models::kVy, models::
                                           models::kThrottle, models::kBrakeFront, models::kBrakeRear};
 
 using Mat13 = Eigen::Matrix<double, kNw, kNw>;
+// The arguments that enter the model nonlinearly: the 10 states and the steering command (the
+// throttle and brake commands drive linear lags). Reduced index: state i -> i, steering command
+// -> kNz.
+constexpr int kNr = kNz + 1;
+using Gr = Eigen::Matrix<double, kNr, kNr>;
+using Sr = Eigen::Matrix<double, kNr, kNw>;
+constexpr int Reduced(int arg) { return arg < kNz ? arg : kNz + (arg - kNz - kSteerCmd); }
+
+/// Adds sum_{i in [begin, end)} mu_i Hessian(f_i) (second-order scalars over the arguments `args`,
+/// indices into the 13 (z, u) slots, all states or the steering command) to the reduced *g.
+template <typename S, std::size_t N>
+void AddPackedHessian(const PathState<S>& f, const Eigen::Matrix<double, kNz, 1>& mu, int begin, int end,
+                      const std::array<int, N>& args, Gr* g) {
+  constexpr int kPacked = static_cast<int>(N * (N + 1) / 2);
+  double h[kPacked] = {};
+  for (int i = begin; i < end; ++i) {
+    const S& fi = f[static_cast<std::size_t>(i)];
+    if (mu[i] == 0.0 || !fi.active()) continue;
+    const double* hi = fi.packed_hessian();
+    for (int p = 0; p < kPacked; ++p) h[p] += mu[i] * hi[p];
+  }
+  int p = 0;
+  for (std::size_t a = 0; a < N; ++a)
+    for (std::size_t b = 0; b <= a; ++b, ++p) {
+      const int ra = Reduced(args[a]), rb = Reduced(args[b]);
+      (*g)(ra, rb) += h[p];
+      if (a != b) (*g)(rb, ra) += h[p];
+    }
+}
 using Sens = Eigen::Matrix<double, kNz, kNw>;  // d z_e / d (z_k, u_k), NLP units
 
 }  // namespace
@@ -146,51 +151,44 @@ void NmpcProblem::AddIntervalHessian(const double* x, int k, const std::array<do
   Mat13 hsum = Mat13::Zero();
   for (int e_idx = 0; e_idx < 4 * m; ++e_idx) {
     const Scratch::Eval& e = ev[static_cast<std::size_t>(e_idx)];
-    Mat13 g = Mat13::Zero();
+    Gr g = Gr::Zero();
     {
-      using NB = Nested<9>;
-      PathState<NB::Outer> z;
-      InputVector<NB::Outer> un;
-      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NB::Const(e.z[static_cast<std::size_t>(i)]);
-      for (int j = 0; j < kNu; ++j) un[static_cast<std::size_t>(j)] = NB::Const(u[static_cast<std::size_t>(j)]);
-      for (int a = 0; a < 9; ++a) {
+      using SB = models::SecondOrder<kBodyArgs.size()>;
+      PathState<SB> z;
+      InputVector<SB> un;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = SB(e.z[static_cast<std::size_t>(i)]);
+      for (int j = 0; j < kNu; ++j) un[static_cast<std::size_t>(j)] = SB(u[static_cast<std::size_t>(j)]);
+      for (int a = 0; a < static_cast<int>(kBodyArgs.size()); ++a) {
         const int arg = kBodyArgs[static_cast<std::size_t>(a)];
         if (arg < kNz) {
-          z[static_cast<std::size_t>(arg)] = NB::Var(e.z[static_cast<std::size_t>(arg)], a);
+          z[static_cast<std::size_t>(arg)] = SB::Variable(e.z[static_cast<std::size_t>(arg)], a);
         } else {
-          un[static_cast<std::size_t>(arg - kNz)] = NB::Var(u[static_cast<std::size_t>(arg - kNz)], a);
+          un[static_cast<std::size_t>(arg - kNz)] = SB::Variable(u[static_cast<std::size_t>(arg - kNz)], a);
         }
       }
-      PathState<NB::Outer> f;
+      PathState<SB> f;
       ComputeBodyDerivative(ctx_, z, un, &f);
-      NB::Outer l = NB::Const(0.0);
-      for (int i = models::kVx; i < kNz; ++i)
-        if (e.mu[i] != 0.0) l = l + e.mu[i] * f[static_cast<std::size_t>(i)];
-      for (int a = 0; a < 9; ++a)
-        for (int b = 0; b < 9; ++b)
-          g(kBodyArgs[static_cast<std::size_t>(a)], kBodyArgs[static_cast<std::size_t>(b)]) +=
-              l.derivatives()[a].derivatives()[b];
+      AddPackedHessian<SB>(f, e.mu, models::kVx, kNz, kBodyArgs, &g);
     }
     {
-      using NK = Nested<6>;
-      PathState<NK::Outer> z;
-      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NK::Const(e.z[static_cast<std::size_t>(i)]);
-      for (int a = 0; a < 6; ++a) {
+      using SK = models::SecondOrder<kKinematicArgs.size()>;
+      PathState<SK> z;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = SK(e.z[static_cast<std::size_t>(i)]);
+      for (int a = 0; a < static_cast<int>(kKinematicArgs.size()); ++a) {
         const int arg = kKinematicArgs[static_cast<std::size_t>(a)];
-        z[static_cast<std::size_t>(arg)] = NK::Var(e.z[static_cast<std::size_t>(arg)], a);
+        z[static_cast<std::size_t>(arg)] = SK::Variable(e.z[static_cast<std::size_t>(arg)], a);
       }
-      PathState<NK::Outer> f;
+      PathState<SK> f;
       ComputePathKinematics(ctx_, z, &f);
-      const NK::Outer l = e.mu[kS] * f[kS] + e.mu[kN] * f[kN] + e.mu[kMu] * f[kMu];
-      for (int a = 0; a < 6; ++a)
-        for (int b = 0; b < 6; ++b)
-          g(kKinematicArgs[static_cast<std::size_t>(a)], kKinematicArgs[static_cast<std::size_t>(b)]) +=
-              l.derivatives()[a].derivatives()[b];
+      AddPackedHessian<SK>(f, e.mu, kS, kMu + 1, kKinematicArgs, &g);
     }
-    Mat13 sfull;
-    sfull.topRows<kNz>() = e.s;
-    sfull.bottomRows<kNu>() = su;
-    hsum.noalias() += sfull.transpose() * g * sfull;
+    // Only the states and the steering command enter nonlinearly: S_r' G S_r with S_r their rows
+    // of d(z_e, u)/d(z_k, u_k) (coefficient-based products: the sizes are small and fixed).
+    Sr sr;
+    sr.topRows<kNz>() = e.s;
+    sr.row(kNz) = su.row(kSteerCmd);
+    const Sr t = g.lazyProduct(sr);
+    hsum.noalias() += sr.transpose().lazyProduct(t);
   }
   for (int a = 0; a < kNw; ++a)
     for (int b = 0; b <= a; ++b) values[HessBlockIndex(k, a, b)] += hsum(a, b);
@@ -551,21 +549,20 @@ void NmpcProblem::HessianValues(const double* x, double obj_factor, const double
     const double lf = lambda[r0 + kNu + 2];
     const double lr = lambda[r0 + kNu + 3];
     if (lf != 0.0 || lr != 0.0) {
-      using NT = Nested<8>;
-      PathState<NT::Outer> z;
-      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = NT::Const(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)]);
-      for (int a = 0; a < 8; ++a) {
+      using ST = models::SecondOrder<kTyreArgs.size()>;
+      PathState<ST> z;
+      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = ST(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)]);
+      for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a) {
         const auto arg = static_cast<std::size_t>(kTyreArgs[static_cast<std::size_t>(a)]);
-        z[arg] = SeedSecondOrder<8>(x[Z(k, static_cast<int>(arg))] * kStateScale[arg], kStateScale[arg], a);
+        z[arg] = ST::Variable(x[Z(k, static_cast<int>(arg))] * kStateScale[arg], a, kStateScale[arg]);
       }
-      NT::Outer uf, ur;
+      ST uf, ur;
       ComputeUtilisation(ctx_, z, &uf, &ur);
-      const NT::Outer l = lf * uf + lr * ur;
-      for (int a = 0; a < 8; ++a)
-        for (int b = 0; b < 8; ++b) {
-          const int ia = kTyreArgs[static_cast<std::size_t>(a)];
-          const int ib = kTyreArgs[static_cast<std::size_t>(b)];
-          if (ia >= ib) values[HessBlockIndex(k, ia, ib)] += l.derivatives()[a].derivatives()[b];
+      for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a)
+        for (int b = 0; b <= a; ++b) {
+          // kTyreArgs is increasing, so (a >= b) maps to the lower triangle.
+          values[HessBlockIndex(k, kTyreArgs[static_cast<std::size_t>(a)], kTyreArgs[static_cast<std::size_t>(b)])] +=
+              lf * uf.hessian(a, b) + lr * ur.hessian(a, b);
         }
     }
     // g_dyn_i = z_{k+1,i} - F_i / scale_i: weight -lambda_i / scale_i on the physical F_i.

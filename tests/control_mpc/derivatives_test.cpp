@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "control/mpc/nmpc_problem.h"
+#include "models/scalar.h"
+#include "models/second_order.h"
 #include "models/vehicle_params.h"
 
 namespace chicane::control::mpc {
@@ -171,6 +174,89 @@ TEST_F(NmpcDerivativesTest, HessianOfLagrangianMatchesSecondDifferences) {
   }
   EXPECT_GT(nonzero, 150);
   RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+/// The second-order scalar against nested forward AutoDiff (an independent implementation of the
+/// same exact derivatives) on the shared model's body part, over all 13 (state, input) arguments
+/// at once: dynamic regime, kinematic blend (4 m/s) and full braking (friction-ellipse clamp).
+TEST(SecondOrderScalarTest, BodyModelHessianEqualsNestedAutoDiff) {
+  const models::VehicleParams p = models::LoadVehicleParams(models::DefaultVehicleFile());
+  PathReference ref;
+  ref.size = 2;
+  ref.s_m[1] = 300.0;
+  ref.kappa_radpm = {};
+  ref.bank_rad[0] = 0.02;
+  ref.bank_rad[1] = 0.15;
+  ModelContext ctx;
+  ctx.params = &p;
+  ctx.ref = &ref;
+  ctx.gear = 6;
+  ctx.disturbance = PredictionDisturbance{0.2, -0.1, 0.05};
+  constexpr int kW = kNumPathStates + kNumInputs;
+  using Inner = models::AutoDiff<kW>;
+  using Nested = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, kW, 1>>;
+  using So = models::SecondOrder<kW>;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  int compared = 0;
+  for (double vx : {42.0, 4.0, 25.0}) {
+    std::array<double, kW> w{};
+    w[kS] = 100.0 + 10.0 * uni(rng);
+    w[kN] = 0.5 * uni(rng);
+    w[kMu] = 0.05 * uni(rng);
+    w[models::kVx] = vx;
+    w[models::kVy] = 0.3 * uni(rng);
+    w[models::kYawRate] = 0.1 + 0.05 * uni(rng);
+    w[models::kSteer] = 0.02 + 0.01 * uni(rng);
+    w[models::kThrottle] = vx == 25.0 ? 0.0 : 30.0 + 10.0 * uni(rng);
+    const double brake = vx == 25.0 ? 2500.0 : 200.0;
+    w[models::kBrakeFront] = brake + 50.0 * uni(rng);
+    w[models::kBrakeRear] = brake + 50.0 * uni(rng);
+    w[kNumPathStates + kSteerCmd] = w[models::kSteer] + 0.005 * uni(rng);
+    w[kNumPathStates + kThrottleCmd] = 20.0 + 10.0 * uni(rng);
+    w[kNumPathStates + kBrakeCmd] = 300.0 + 100.0 * uni(rng);
+    PathState<Nested> zn;
+    InputVector<Nested> un;
+    PathState<So> zs;
+    InputVector<So> us;
+    for (int i = 0; i < kW; ++i) {
+      Eigen::Matrix<double, kW, 1> unit = Eigen::Matrix<double, kW, 1>::Zero();
+      unit[i] = 1.0;
+      Nested v;
+      v.value() = Inner(w[static_cast<std::size_t>(i)], unit);
+      for (int j = 0; j < kW; ++j) v.derivatives()[j] = Inner(0.0, Eigen::Matrix<double, kW, 1>::Zero());
+      v.derivatives()[i] = Inner(1.0, Eigen::Matrix<double, kW, 1>::Zero());
+      const So sv = So::Variable(w[static_cast<std::size_t>(i)], i);
+      if (i < kNumPathStates) {
+        zn[static_cast<std::size_t>(i)] = v;
+        zs[static_cast<std::size_t>(i)] = sv;
+      } else {
+        un[static_cast<std::size_t>(i - kNumPathStates)] = v;
+        us[static_cast<std::size_t>(i - kNumPathStates)] = sv;
+      }
+    }
+    PathState<Nested> fn;
+    PathState<So> fs;
+    ComputePathStateDerivative(ctx, zn, un, &fn);
+    ComputePathStateDerivative(ctx, zs, us, &fs);
+    for (int o = 0; o < kNumPathStates; ++o) {
+      const Nested& a = fn[static_cast<std::size_t>(o)];
+      const So& b = fs[static_cast<std::size_t>(o)];
+      const double vscale = 1.0 + std::abs(models::ValueOf(a));
+      EXPECT_NEAR(b.value(), models::ValueOf(a), 1e-12 * vscale) << "output " << o;
+      for (int i = 0; i < kW; ++i) {
+        const double gi = a.derivatives()[i].value();
+        EXPECT_NEAR(b.gradient(i), gi, 1e-10 * (1.0 + std::abs(gi))) << "output " << o << " d/d" << i;
+        for (int j = 0; j < kW; ++j) {
+          const double hij = a.derivatives()[i].derivatives()[j];
+          EXPECT_NEAR(b.hessian(i, j), hij, 1e-9 * (1.0 + std::abs(hij)))
+              << "vx " << vx << " output " << o << " d2/d" << i << "d" << j;
+          if (std::abs(hij) > 1e-9) ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 200);  // the comparison covers many non-zero second derivatives
 }
 
 }  // namespace

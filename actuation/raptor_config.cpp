@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
+
+#include "common/yaml_validation.h"
 
 namespace chicane::actuation {
 
@@ -27,10 +29,8 @@ constexpr std::array<const char*, kNumReportFields> kReportKeys = {
     "track_flag", "vehicle_flag", "round_target_speed_mph",
     "marelli_track_flag", "marelli_vehicle_flag", "marelli_sector_flag"};
 
-[[noreturn]] void Fail(const std::string& file, const YAML::Node& node, const std::string& what) {
-  const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-  throw std::runtime_error(file + ":" + std::to_string(line) + ": " + what);
-}
+using common::FailAt;
+using common::ReadString;
 
 template <std::size_t N>
 int FindKey(const std::array<const char*, N>& keys, const std::string& k) {
@@ -41,27 +41,18 @@ int FindKey(const std::array<const char*, N>& keys, const std::string& k) {
 
 SignalRef ReadRef(const std::string& file, const std::string& key, const YAML::Node& v) {
   if (v.IsNull()) return {};
-  if (!v.IsSequence() || v.size() != 2) Fail(file, v, "key '" + key + "': expected [message, signal] or null");
-  return {v[0].as<std::string>(), v[1].as<std::string>()};
+  if (!v.IsSequence() || v.size() != 2) common::FailKey(file, v, key, "expected [message, signal] or null");
+  return {ReadString(file, v[0], key + "[0]"), ReadString(file, v[1], key + "[1]")};
 }
 
 double PositiveDouble(const std::string& file, const YAML::Node& v, const std::string& key) {
-  double d = 0.0;
-  try {
-    d = v.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(file, v, "key '" + key + "': expected a number");
-  }
-  if (!(d > 0.0) || !std::isfinite(d)) Fail(file, v, "key '" + key + "': must be a positive number");
+  const double d = common::ReadNumber(file, v, key, 0.0, std::numeric_limits<double>::max());
+  if (!(d > 0.0)) common::FailKey(file, v, key, "must be a positive number");
   return d;
 }
 
 int ReadInt(const std::string& file, const YAML::Node& v, const std::string& key) {
-  try {
-    return v.as<int>();
-  } catch (const YAML::Exception&) {
-    Fail(file, v, "key '" + key + "': expected an integer");
-  }
+  return common::ReadInteger(file, v, key, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
 }
 
 }  // namespace
@@ -106,37 +97,32 @@ bool RaptorCanConfig::IsValid(std::string* error) const {
 }
 
 RaptorCanConfig LoadRaptorCanConfig(const std::string& yaml_path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(yaml_path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(yaml_path + ": " + e.what());
-  }
-  if (!root.IsMap()) throw std::runtime_error(yaml_path + ": expected a mapping at the top level");
+  const YAML::Node root = common::LoadYamlFile(yaml_path);
+  if (!root.IsMap()) FailAt(yaml_path, root, "expected a mapping at the top level");
   RaptorCanConfig c;
   c.source = yaml_path;
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     const YAML::Node& v = kv.second;
     if (key == "dbc_file") {
-      const std::filesystem::path p = std::filesystem::path(yaml_path).parent_path() / v.as<std::string>();
+      const std::filesystem::path p = std::filesystem::path(yaml_path).parent_path() / ReadString(yaml_path, v, key);
       c.dbc_path = p.lexically_normal().string();
     } else if (key == "counter_modulus") {
       const int m = ReadInt(yaml_path, v, key);
-      if (m < 1) Fail(yaml_path, v, "counter_modulus must be at least 1");
+      if (m < 1) FailAt(yaml_path, v, "counter_modulus must be at least 1");
       c.counter_modulus = static_cast<std::uint64_t>(m);
     } else if (key == "command_period_s") {
       c.command_period_s = PositiveDouble(yaml_path, v, key);
     } else if (key == "report_period_s") {
       c.report_period_s = PositiveDouble(yaml_path, v, key);
     } else if (key == "heartbeat_message") {
-      c.heartbeat_message = v.as<std::string>();
+      c.heartbeat_message = ReadString(yaml_path, v, key);
     } else if (key == "commands" || key == "reports") {
-      if (!v.IsMap()) Fail(yaml_path, v, "'" + key + "' must be a mapping");
+      if (!v.IsMap()) FailAt(yaml_path, v, "'" + key + "' must be a mapping");
       for (const auto& f : v) {
         const std::string fk = f.first.as<std::string>();
         const int i = key == "commands" ? FindKey(kCommandKeys, fk) : FindKey(kReportKeys, fk);
-        if (i < 0) Fail(yaml_path, f.first, "unknown key '" + key + "." + fk + "'");
+        if (i < 0) FailAt(yaml_path, f.first, "unknown key '" + key + "." + fk + "'");
         const SignalRef r = ReadRef(yaml_path, key + "." + fk, f.second);
         if (key == "commands") {
           c.commands[static_cast<std::size_t>(i)] = r;
@@ -145,12 +131,15 @@ RaptorCanConfig LoadRaptorCanConfig(const std::string& yaml_path) {
         }
       }
     } else if (key == "counters") {
-      if (!v.IsMap()) Fail(yaml_path, v, "'counters' must be a mapping message: signal");
-      for (const auto& f : v) c.counters[f.first.as<std::string>()] = f.second.as<std::string>();
+      if (!v.IsMap()) FailAt(yaml_path, v, "'counters' must be a mapping message: signal");
+      for (const auto& f : v) {
+        const std::string message = ReadString(yaml_path, f.first, "counters");
+        c.counters[message] = ReadString(yaml_path, f.second, "counters." + message);
+      }
     } else if (key == "flags") {
       for (const auto& group : v) {
         const std::string g = group.first.as<std::string>();
-        if (g != "track" && g != "vehicle") Fail(yaml_path, group.first, "unknown key 'flags." + g + "'");
+        if (g != "track" && g != "vehicle") FailAt(yaml_path, group.first, "unknown key 'flags." + g + "'");
         for (const auto& f : group.second) {
           const std::string n = f.first.as<std::string>();
           const int value = ReadInt(yaml_path, f.second, "flags." + g + "." + n);
@@ -166,12 +155,12 @@ RaptorCanConfig LoadRaptorCanConfig(const std::string& yaml_path) {
             if (n == "checkered") target = &c.flags.vehicle_checkered;
             if (n == "purple") target = &c.flags.vehicle_purple;
           }
-          if (target == nullptr) Fail(yaml_path, f.first, "unknown key 'flags." + g + "." + n + "'");
+          if (target == nullptr) FailAt(yaml_path, f.first, "unknown key 'flags." + g + "." + n + "'");
           *target = value;
         }
       }
     } else {
-      Fail(yaml_path, kv.first, "unknown key '" + key + "'");
+      FailAt(yaml_path, kv.first, "unknown key '" + key + "'");
     }
   }
   if (c.dbc_path.empty()) throw std::runtime_error(yaml_path + ": required key 'dbc_file' missing");

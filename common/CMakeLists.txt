@@ -1,4 +1,5 @@
-# common/: small helpers every folder may use (it depends on no other chicane folder): the
-# process-wide Ipopt lock.
+# common/: small helpers every folder may use (it depends on no other chicane folder): YAML
+# loading and validation with file:line:key messages, and the process-wide Ipopt lock.
 chicane_library(chicane_common
-  SOURCES ipopt_lock.cpp)
+  SOURCES yaml_validation.cpp ipopt_lock.cpp
+  DEPS yaml-cpp)

@@ -2,10 +2,14 @@
 
 #include <stdexcept>
 
-#include "control/yaml_section.h"
+#include "common/yaml_validation.h"
 #include "models/vehicle_params.h"
 
 namespace chicane::control {
+
+using common::LoadYamlFile;
+using common::LoadYamlText;
+using common::YamlSection;
 
 namespace {
 

@@ -1,7 +1,5 @@
 #include "identification/log_reader.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -11,20 +9,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/yaml_validation.h"
+
 namespace chicane::identification {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kG = 9.80665;
-
-std::string Where(const std::string& origin, const YAML::Node& node, const std::string& key) {
-  std::ostringstream s;
-  s << origin;
-  if (node.Mark().line >= 0) s << ":" << node.Mark().line + 1;
-  s << ": key '" << key << "'";
-  return s.str();
-}
 
 struct SignalDef {
   const char* key;
@@ -48,26 +40,6 @@ const SignalDef kSignals[] = {
     {"gear", "count", &ColumnMap::gear, false},
     {"bank", "angle", &ColumnMap::bank, false},
 };
-
-double ReadDouble(const YAML::Node& n, const std::string& origin, const std::string& key, double lo, double hi) {
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    throw std::runtime_error(Where(origin, n, key) + ": not a number");
-  }
-  if (!std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream s;
-    s << Where(origin, n, key) << ": " << v << " outside [" << lo << ", " << hi << "]";
-    throw std::runtime_error(s.str());
-  }
-  return v;
-}
-
-std::string ReadString(const YAML::Node& n, const std::string& origin, const std::string& key) {
-  if (!n.IsScalar()) throw std::runtime_error(Where(origin, n, key) + ": expected a string");
-  return n.as<std::string>();
-}
 
 ColumnSpec MakeSpec(const std::string& column, const char* quantity, const std::string& unit) {
   ColumnSpec c;
@@ -165,97 +137,56 @@ ColumnMap NativeColumnMap() {
 }
 
 ColumnMap LoadColumnMapFromString(const std::string& yaml_text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(origin + ": YAML error: " + e.what());
-  }
-  if (!root.IsMap()) throw std::runtime_error(origin + ": expected a map at the top level");
+  using common::YamlSection;
+  constexpr auto kOptional = YamlSection::Keys::kOptional;
+  YamlSection top(origin, common::LoadYamlText(yaml_text, origin), "",
+                  {"name", "delimiter", "signals", "vy_reference_x_m", "accelerometer_x_m", "lateral_acceleration_kind",
+                   "bank_rad"},
+                  kOptional);
   ColumnMap m;
   m.source_file = origin;
-  static const std::set<std::string> kTop = {"name", "delimiter", "signals", "vy_reference_x_m",
-                                             "accelerometer_x_m", "lateral_acceleration_kind", "bank_rad"};
-  for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
-    if (kTop.count(key) == 0) throw std::runtime_error(Where(origin, kv.first, key) + ": unknown key");
-  }
-  if (root["name"]) m.name = ReadString(root["name"], origin, "name");
-  if (root["delimiter"]) {
-    const std::string d = ReadString(root["delimiter"], origin, "delimiter");
-    if (d.size() != 1) throw std::runtime_error(Where(origin, root["delimiter"], "delimiter") + ": one character");
+  top.String("name", &m.name);
+  if (top.Has("delimiter")) {
+    const std::string d = top.String("delimiter");
+    if (d.size() != 1) top.Fail("delimiter", "must be one character");
     m.delimiter = d[0];
   }
-  if (root["vy_reference_x_m"]) m.vy_reference_x_m = ReadDouble(root["vy_reference_x_m"], origin, "vy_reference_x_m", -10, 10);
-  if (root["accelerometer_x_m"]) m.accelerometer_x_m = ReadDouble(root["accelerometer_x_m"], origin, "accelerometer_x_m", -10, 10);
-  if (root["bank_rad"]) m.bank_rad = ReadDouble(root["bank_rad"], origin, "bank_rad", -0.8, 0.8);
-  if (root["lateral_acceleration_kind"]) {
-    const std::string k = ReadString(root["lateral_acceleration_kind"], origin, "lateral_acceleration_kind");
-    if (k == "specific_force") {
-      m.ay_kind = LateralAccelerationKind::kSpecificForce;
-    } else if (k == "kinematic") {
-      m.ay_kind = LateralAccelerationKind::kKinematic;
-    } else {
-      throw std::runtime_error(Where(origin, root["lateral_acceleration_kind"], "lateral_acceleration_kind") +
-                               ": '" + k + "' is neither specific_force nor kinematic");
-    }
+  top.Number("vy_reference_x_m", -10, 10, &m.vy_reference_x_m);
+  top.Number("accelerometer_x_m", -10, 10, &m.accelerometer_x_m);
+  top.Number("bank_rad", -0.8, 0.8, &m.bank_rad);
+  if (top.Has("lateral_acceleration_kind")) {
+    m.ay_kind = top.Choice("lateral_acceleration_kind", {"specific_force", "kinematic"}) == 0
+                    ? LateralAccelerationKind::kSpecificForce
+                    : LateralAccelerationKind::kKinematic;
   }
-  const YAML::Node sig = root["signals"];
-  if (!sig || !sig.IsMap()) throw std::runtime_error(origin + ": missing map 'signals'");
+  if (!top.Has("signals")) top.Fail("signals", "missing");
   std::set<std::string> known;
   for (const auto& d : kSignals) known.insert(d.key);
-  for (const auto& kv : sig) {
-    const std::string key = kv.first.as<std::string>();
-    if (known.count(key) == 0) throw std::runtime_error(Where(origin, kv.first, "signals." + key) + ": unknown signal");
-  }
+  YamlSection sig = top.Child("signals", known, kOptional);
   for (const auto& d : kSignals) {
-    const std::string path = std::string("signals.") + d.key;
-    const YAML::Node n = sig[d.key];
-    if (!n) {
-      if (d.required) throw std::runtime_error(origin + ": missing required signal '" + path + "'");
+    if (!sig.Has(d.key)) {
+      if (d.required) sig.Fail(d.key, "missing (a required signal)");
       continue;
     }
-    if (!n.IsMap()) throw std::runtime_error(Where(origin, n, path) + ": expected {column: ..., unit: ...}");
-    std::set<std::string> allowed = {"column", "unit"};
-    if (std::string(d.key) == "steering") allowed = {"column", "unit", "at", "steering_ratio", "source"};
-    for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
-      if (allowed.count(k) == 0) throw std::runtime_error(Where(origin, kv.first, path + "." + k) + ": unknown key");
-    }
-    if (!n["column"]) throw std::runtime_error(Where(origin, n, path) + ": missing 'column'");
-    if (!n["unit"]) throw std::runtime_error(Where(origin, n, path) + ": missing 'unit'");
+    const bool steering = std::string(d.key) == "steering";
+    YamlSection n = sig.Child(d.key,
+                              steering ? std::set<std::string>{"column", "unit", "at", "steering_ratio", "source"}
+                                       : std::set<std::string>{"column", "unit"},
+                              kOptional);
     ColumnSpec c;
-    c.column = ReadString(n["column"], origin, path + ".column");
-    c.unit = ReadString(n["unit"], origin, path + ".unit");
-    if (!UnitToSi(d.quantity, c.unit, &c.scale, &c.offset)) {
-      throw std::runtime_error(Where(origin, n["unit"], path + ".unit") + ": unit '" + c.unit +
-                               "' is not a known unit of " + d.quantity);
-    }
+    c.column = n.String("column");
+    c.unit = n.String("unit");
+    if (!UnitToSi(d.quantity, c.unit, &c.scale, &c.offset))
+      n.Fail("unit", "unit '" + c.unit + "' is not a known unit of " + d.quantity);
     m.*(d.member) = c;
-    if (std::string(d.key) == "steering") {
-      if (n["at"]) {
-        const std::string at = ReadString(n["at"], origin, path + ".at");
-        if (at == "steering_wheel") {
-          m.steer_at_steering_wheel = true;
-        } else if (at != "road_wheel") {
-          throw std::runtime_error(Where(origin, n["at"], path + ".at") + ": '" + at +
-                                   "' is neither road_wheel nor steering_wheel");
-        }
-      }
+    if (steering) {
+      if (n.Has("at")) m.steer_at_steering_wheel = n.Choice("at", {"road_wheel", "steering_wheel"}) == 1;
       if (m.steer_at_steering_wheel) {
-        if (!n["steering_ratio"]) {
-          throw std::runtime_error(Where(origin, n, path) + ": 'at: steering_wheel' needs 'steering_ratio'");
-        }
-        m.steering_ratio = ReadDouble(n["steering_ratio"], origin, path + ".steering_ratio", 1.0, 100.0);
+        if (!n.Has("steering_ratio")) n.Fail("steering_ratio", "missing ('at: steering_wheel' needs it)");
+        m.steering_ratio = n.Number("steering_ratio", 1.0, 100.0);
       }
-      if (n["source"]) {
-        const std::string s = ReadString(n["source"], origin, path + ".source");
-        if (s == "command") {
-          m.steering_source = SteeringSource::kCommand;
-        } else if (s != "measured") {
-          throw std::runtime_error(Where(origin, n["source"], path + ".source") + ": '" + s +
-                                   "' is neither measured nor command");
-        }
+      if (n.Has("source") && n.Choice("source", {"measured", "command"}) == 1) {
+        m.steering_source = SteeringSource::kCommand;
       }
     }
   }
@@ -263,11 +194,7 @@ ColumnMap LoadColumnMapFromString(const std::string& yaml_text, const std::strin
 }
 
 ColumnMap LoadColumnMap(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot open column map");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return LoadColumnMapFromString(ss.str(), path);
+  return LoadColumnMapFromString(common::ReadTextFile(path, "column map"), path);
 }
 
 bool LogReadOptions::IsValid(std::string* error) const {

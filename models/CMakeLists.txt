@@ -1,5 +1,5 @@
 # models/: VehicleParams and the templated single-track model (tyres, aero, powertrain, actuators).
 chicane_library(chicane_models
   SOURCES vehicle_params.cpp
-  DEPS Eigen3::Eigen yaml-cpp)
+  DEPS chicane_common Eigen3::Eigen yaml-cpp)
 target_compile_definitions(chicane_models PRIVATE CHICANE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,11 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
-#include <stdexcept>
+
+#include "common/yaml_validation.h"
 
 namespace chicane::models {
 
@@ -138,40 +139,49 @@ bool CheckConsistency(const VehicleParams& p, std::string* key, std::string* why
   return true;
 }
 
-[[noreturn]] void Fail(const std::string& origin, const YAML::Node& node, const std::string& key,
-                       const std::string& why) {
-  std::ostringstream s;
-  s << origin;
-  if (node && node.Mark().line >= 0) s << ":" << node.Mark().line + 1;
-  s << ": key '" << key << "': " << why;
-  throw std::runtime_error(s.str());
-}
+// Every section and key is required; unknown keys are rejected (common/yaml_validation.h).
+VehicleParams Parse(const YAML::Node& root, const std::string& origin) {
+  std::set<std::string> sections = {"name", "tyres"};
+  for (const auto& f : kScalarFields) sections.insert(f.section);
+  for (const auto& f : kVectorFields) sections.insert(f.section);
+  common::YamlSection top(origin, root, "", sections);
 
-double ReadNumber(const std::string& origin, const YAML::Node& map, const std::string& section,
-                  const char* key, double lo, double hi) {
-  const std::string full = section + "." + key;
-  const YAML::Node n = map[key];
-  if (!n) Fail(origin, map, full, "missing");
-  if (!n.IsScalar()) Fail(origin, n, full, "must be a number");
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(origin, n, full, "'" + n.Scalar() + "' is not a number");
+  VehicleParams p;
+  p.source_file = origin;
+  p.name = top.String("name");
+
+  for (const std::string& section : sections) {
+    if (section == "name" || section == "tyres") continue;
+    std::set<std::string> keys;
+    for (const auto& f : kScalarFields)
+      if (section == f.section) keys.insert(f.key);
+    for (const auto& f : kVectorFields)
+      if (section == f.section) keys.insert(f.key);
+    common::YamlSection map = top.Child(section, keys);
+    for (const auto& f : kScalarFields)
+      if (section == f.section) p.*f.member = map.Number(f.key, f.lo, f.hi);
+    for (const auto& f : kVectorFields)
+      if (section == f.section) p.*f.member = map.NumberList(f.key, f.lo, f.hi);
   }
-  if (!InRange(v, lo, hi)) Fail(origin, n, full, "value " + n.Scalar() + " outside " + RangeText(lo, hi));
-  return v;
-}
 
-void CheckKeys(const std::string& origin, const YAML::Node& map, const std::string& section,
-               const std::set<std::string>& allowed) {
-  if (!map.IsMap()) Fail(origin, map, section, "must be a mapping");
-  for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
-    if (allowed.count(k) == 0) Fail(origin, kv.first, section.empty() ? k : section + "." + k, "unknown key");
+  common::YamlSection tyres = top.Child("tyres", {"front", "rear"});
+  std::set<std::string> tyre_keys = {"model"};
+  for (const auto& f : kTyreFields) tyre_keys.insert(f.key);
+  for (int a = 0; a < 2; ++a) {
+    common::YamlSection axle = tyres.Child(kAxles[a], tyre_keys);
+    AxleTyreParams& t = p.*AxleMember(a);
+    const std::string model = axle.String("model");
+    if (!ParseTyreModel(model, &t.model)) axle.Fail("model", "'" + model + "' is not one of linear, pacejka");
+    for (const auto& f : kTyreFields) t.*f.member = axle.Number(f.key, f.lo, f.hi);
   }
-}
 
+  std::string key, why;
+  if (!CheckConsistency(p, &key, &why)) {
+    const auto dot = key.find('.');
+    common::FailKey(origin, root[key.substr(0, dot)][key.substr(dot + 1)], key, why);
+  }
+  return p;
+}
 }  // namespace
 
 bool VehicleParams::IsValid(std::string* error) const {
@@ -207,91 +217,11 @@ bool VehicleParams::IsValid(std::string* error) const {
 }
 
 VehicleParams LoadVehicleParamsFromString(const std::string& yaml_text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    std::ostringstream s;
-    s << origin << ":" << e.mark.line + 1 << ": YAML syntax error: " << e.msg;
-    throw std::runtime_error(s.str());
-  }
-  if (!root || !root.IsMap()) throw std::runtime_error(origin + ": expected a YAML mapping at the top level");
-
-  std::set<std::string> sections = {"name", "tyres"};
-  for (const auto& f : kScalarFields) sections.insert(f.section);
-  for (const auto& f : kVectorFields) sections.insert(f.section);
-  CheckKeys(origin, root, "", sections);
-
-  VehicleParams p;
-  p.source_file = origin;
-  if (!root["name"] || !root["name"].IsScalar()) Fail(origin, root, "name", "missing");
-  p.name = root["name"].as<std::string>();
-
-  for (const std::string& section : sections) {
-    if (section == "name" || section == "tyres") continue;
-    const YAML::Node map = root[section];
-    if (!map) Fail(origin, root, section, "missing section");
-    std::set<std::string> keys;
-    for (const auto& f : kScalarFields)
-      if (section == f.section) keys.insert(f.key);
-    for (const auto& f : kVectorFields)
-      if (section == f.section) keys.insert(f.key);
-    CheckKeys(origin, map, section, keys);
-    for (const auto& f : kScalarFields)
-      if (section == f.section) p.*f.member = ReadNumber(origin, map, section, f.key, f.lo, f.hi);
-    for (const auto& f : kVectorFields) {
-      if (section != f.section) continue;
-      const std::string full = section + "." + f.key;
-      const YAML::Node n = map[f.key];
-      if (!n) Fail(origin, map, full, "missing");
-      if (!n.IsSequence()) Fail(origin, n, full, "must be a list of numbers");
-      std::vector<double>& out = p.*f.member;
-      for (std::size_t i = 0; i < n.size(); ++i) {
-        double v = 0.0;
-        try {
-          v = n[i].as<double>();
-        } catch (const YAML::Exception&) {
-          Fail(origin, n[i], full + "[" + std::to_string(i) + "]", "'" + n[i].Scalar() + "' is not a number");
-        }
-        if (!InRange(v, f.lo, f.hi))
-          Fail(origin, n[i], full + "[" + std::to_string(i) + "]", "value outside " + RangeText(f.lo, f.hi));
-        out.push_back(v);
-      }
-    }
-  }
-
-  const YAML::Node tyres = root["tyres"];
-  if (!tyres) Fail(origin, root, "tyres", "missing section");
-  CheckKeys(origin, tyres, "tyres", {"front", "rear"});
-  std::set<std::string> tyre_keys = {"model"};
-  for (const auto& f : kTyreFields) tyre_keys.insert(f.key);
-  for (int a = 0; a < 2; ++a) {
-    const std::string section = std::string("tyres.") + kAxles[a];
-    const YAML::Node map = tyres[kAxles[a]];
-    if (!map) Fail(origin, tyres, section, "missing section");
-    CheckKeys(origin, map, section, tyre_keys);
-    AxleTyreParams& t = p.*AxleMember(a);
-    const YAML::Node model = map["model"];
-    if (!model) Fail(origin, map, section + ".model", "missing");
-    if (!ParseTyreModel(model.as<std::string>(), &t.model))
-      Fail(origin, model, section + ".model", "'" + model.Scalar() + "' is not one of linear, pacejka");
-    for (const auto& f : kTyreFields) t.*f.member = ReadNumber(origin, map, section, f.key, f.lo, f.hi);
-  }
-
-  std::string key, why;
-  if (!CheckConsistency(p, &key, &why)) {
-    const auto dot = key.find('.');
-    Fail(origin, root[key.substr(0, dot)][key.substr(dot + 1)], key, why);
-  }
-  return p;
+  return Parse(common::LoadYamlText(yaml_text, origin), origin);
 }
 
 VehicleParams LoadVehicleParams(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open vehicle file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return LoadVehicleParamsFromString(buffer.str(), path);
+  return Parse(common::LoadYamlFile(path, "vehicle file"), path);
 }
 
 std::string VehicleParamsToYaml(const VehicleParams& p) {

@@ -2,7 +2,7 @@
 # the multi-rate scheduler and the open-loop manoeuvres. See sim/plant.h for the API.
 chicane_library(chicane_sim
   SOURCES integrator.cpp plant.cpp scheduler.cpp sim_config.cpp maneuvers.cpp
-  DEPS chicane_models SUNDIALS::arkode SUNDIALS::cvode yaml-cpp)
+  DEPS chicane_common chicane_models SUNDIALS::arkode SUNDIALS::cvode yaml-cpp)
 
 add_subdirectory(bench)
 

@@ -8,10 +8,12 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "control/yaml_section.h"
+#include "common/yaml_validation.h"
 
 namespace chicane::control::mpc {
 namespace {
+
+using common::YamlSection;
 
 /// Every field once: sections, keys, domains.
 template <typename V>
@@ -124,23 +126,11 @@ MpcControllerOptions Parse(const YAML::Node& root, const std::string& origin) {
 }  // namespace
 
 MpcControllerOptions LoadMpcControllerOptions(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
-  }
-  return Parse(root, path);
+  return Parse(common::LoadYamlFile(path), path);
 }
 
 MpcControllerOptions MpcControllerOptionsFromString(const std::string& yaml_text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(origin + ": " + e.what());
-  }
-  return Parse(root, origin);
+  return Parse(common::LoadYamlText(yaml_text, origin), origin);
 }
 
 std::string MpcControllerOptionsToYaml(const MpcControllerOptions& o) {

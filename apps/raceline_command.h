@@ -15,7 +15,7 @@ struct RacelineCommandOptions {
   std::string vehicle_file;      ///< empty: config/av24.yaml
   double step_m = 3.0;
   double smoothing_sigma_m = 6.0;
-  double safety_margin_m = 0.5;
+  double safety_margin_m = 1.0;   ///< beyond half the car width (planning::MinCurvatureOptions)
   double limit_fraction = 0.9;
   double v_max_mps = std::numeric_limits<double>::infinity();
   double brake_pressure_limit_kPa = std::numeric_limits<double>::quiet_NaN();

@@ -30,8 +30,10 @@ struct MinCurvatureOptions {
   double smoothing_sigma_m = 6.0;
   /// Overall vehicle width; half of it is kept from each boundary [m]. Domain (0, 10].
   double vehicle_width_m = 1.9;
-  /// Extra distance kept from each boundary [m]. Domain [0, 20].
-  double safety_margin_m = 0.5;
+  /// Extra distance kept from each boundary beyond half the car width [m]. Domain [0, 20].
+  /// 1.0 m: the baseline drifts up to ~0.85 m outward of the line in IMS's turns at 56 m/s, so
+  /// 0.5 m left only 0.3-0.45 m from the car's edge to the wall (docs/notes/issue-3.md).
+  double safety_margin_m = 1.0;
   /// Outer iterations (QPs). Domain [1, 1000].
   int max_iterations = 30;
   /// Converged when the largest change of any offset in an iteration is below this [m]. Domain (0, 1].

@@ -55,6 +55,33 @@ solver:
   max_consecutive_failures: 5      # then the controller requests a controlled stop
   print_level: 0
 
+model_error:                       # offset-free MPC: EKF of the model's acceleration errors (model_error_estimator.h)
+  enabled: true                    # false: zero disturbance, measured state as is (vy as reported: 0)
+  use_filtered_state: false        # true: start from the filter's n, mu, vx, r too (vy always from the filter)
+  lateral_sigma_m: 0.02            # measurement noise per cycle: n (GNSS blend)
+  heading_sigma_rad: 0.002         # mu
+  speed_sigma_mps: 0.05            # vx (rear wheel speeds)
+  yaw_rate_sigma_radps: 0.003      # r (gyro)
+  lateral_accel_sigma_mps2: 0.2    # accelerometer y; 0 = not used
+  lateral_process_sigma_m: 0.01    # process noise per sqrt(s)
+  heading_process_sigma_rad: 0.001
+  speed_process_sigma_mps: 0.05
+  lateral_speed_process_sigma_mps: 0.05
+  yaw_rate_process_sigma_radps: 0.005
+  vx_accel_walk_sigma_mps2: 0.5    # random walk of the disturbances per sqrt(s): the estimator's bandwidth
+  vy_accel_walk_sigma_mps2: 1.0
+  yaw_accel_walk_sigma_radps2: 0.5
+  initial_lateral_speed_sigma_mps: 0.5
+  initial_accel_sigma_mps2: 1.0
+  initial_yaw_accel_sigma_radps2: 0.5
+  max_vx_accel_mps2: 3.0           # limits of the disturbance
+  max_vy_accel_mps2: 4.0
+  max_yaw_accel_radps2: 2.0
+  max_lateral_speed_mps: 5.0       # |vy| above: estimate invalid, re-initialised
+  gate_sigma: 6.0                  # innovations beyond this many sigma are not used
+  max_rejected_cycles: 10          # gated cycles in a row before a re-initialisation
+  max_step_s: 0.2                  # a longer gap between updates re-initialises
+
 gears:                             # the baseline's RPM rule (paper)
   upshift_rpm: [4000, 4200, 4300, 4400, 4500]
   downshift_rpm: [2000, 2100, 2200, 2300, 2400]

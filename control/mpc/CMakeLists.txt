@@ -1,6 +1,6 @@
 # control/mpc/: the nonlinear MPC (Ipopt, exact Hessian) on the shared vehicle model.
 chicane_library(chicane_mpc
-  SOURCES path_reference.cpp nmpc_options.cpp nmpc_problem.cpp ipopt_solver.cpp nmpc_controller.cpp
+  SOURCES path_reference.cpp nmpc_options.cpp nmpc_problem.cpp ipopt_solver.cpp nmpc_controller.cpp model_error_estimator.cpp
           mpc_controller.cpp mpc_config.cpp
   DEPS chicane_common chicane_models chicane_control PkgConfig::IPOPT)
 

@@ -60,6 +60,33 @@ void VisitMpcFields(V& v, MpcControllerOptions& o) {
   v.Num("degraded_max_violation", 1e-12, 1.0, &n.degraded_max_violation);
   v.Int("max_consecutive_failures", 1, 1000, &n.max_consecutive_failures);
   v.Int("print_level", 0, 12, &n.print_level);
+  ModelErrorEstimatorOptions& e = o.model_error;
+  v.Section("model_error");
+  v.Bool("enabled", &e.enabled);
+  v.Bool("use_filtered_state", &e.use_filtered_state);
+  v.Num("lateral_sigma_m", 1e-9, 10.0, &e.lateral_sigma_m);
+  v.Num("heading_sigma_rad", 1e-9, 1.0, &e.heading_sigma_rad);
+  v.Num("speed_sigma_mps", 1e-9, 10.0, &e.speed_sigma_mps);
+  v.Num("yaw_rate_sigma_radps", 1e-9, 1.0, &e.yaw_rate_sigma_radps);
+  v.Num("lateral_accel_sigma_mps2", 0.0, 10.0, &e.lateral_accel_sigma_mps2);
+  v.Num("lateral_process_sigma_m", 1e-9, 10.0, &e.lateral_process_sigma_m);
+  v.Num("heading_process_sigma_rad", 1e-9, 1.0, &e.heading_process_sigma_rad);
+  v.Num("speed_process_sigma_mps", 1e-9, 10.0, &e.speed_process_sigma_mps);
+  v.Num("lateral_speed_process_sigma_mps", 1e-9, 10.0, &e.lateral_speed_process_sigma_mps);
+  v.Num("yaw_rate_process_sigma_radps", 1e-9, 1.0, &e.yaw_rate_process_sigma_radps);
+  v.Num("vx_accel_walk_sigma_mps2", 1e-9, 100.0, &e.vx_accel_walk_sigma_mps2);
+  v.Num("vy_accel_walk_sigma_mps2", 1e-9, 100.0, &e.vy_accel_walk_sigma_mps2);
+  v.Num("yaw_accel_walk_sigma_radps2", 1e-9, 100.0, &e.yaw_accel_walk_sigma_radps2);
+  v.Num("initial_lateral_speed_sigma_mps", 1e-9, 10.0, &e.initial_lateral_speed_sigma_mps);
+  v.Num("initial_accel_sigma_mps2", 1e-9, 100.0, &e.initial_accel_sigma_mps2);
+  v.Num("initial_yaw_accel_sigma_radps2", 1e-9, 100.0, &e.initial_yaw_accel_sigma_radps2);
+  v.Num("max_vx_accel_mps2", 0.0, 50.0, &e.max_vx_accel_mps2);
+  v.Num("max_vy_accel_mps2", 0.0, 50.0, &e.max_vy_accel_mps2);
+  v.Num("max_yaw_accel_radps2", 0.0, 50.0, &e.max_yaw_accel_radps2);
+  v.Num("max_lateral_speed_mps", 1e-9, 50.0, &e.max_lateral_speed_mps);
+  v.Num("gate_sigma", 1e-9, 100.0, &e.gate_sigma);
+  v.Int("max_rejected_cycles", 1, 1000, &e.max_rejected_cycles);
+  v.Num("max_step_s", 1e-9, 10.0, &e.max_step_s);
   v.Section("gears");
   v.List("upshift_rpm", 1.0, 30000.0, &o.gears.upshift_rpm);
   v.List("downshift_rpm", 1.0, 30000.0, &o.gears.downshift_rpm);
@@ -77,6 +104,7 @@ class Reader {
   }
   void Num(const char* key, double lo, double hi, double* v) { section_->Number(key, lo, hi, v); }
   void Int(const char* key, int lo, int hi, int* v) { section_->Integer(key, lo, hi, v); }
+  void Bool(const char* key, bool* v) { section_->Bool(key, v); }
   void List(const char* key, double lo, double hi, std::vector<double>* v) { section_->NumberList(key, lo, hi, v); }
   void End() {
     if (section_) section_->RejectUnknownKeys();
@@ -94,6 +122,7 @@ class Writer {
   void Section(const char* name) { s_ << "\n" << name << ":\n"; }
   void Num(const char* key, double, double, const double* v) { s_ << "  " << key << ": " << *v << "\n"; }
   void Int(const char* key, int, int, const int* v) { s_ << "  " << key << ": " << *v << "\n"; }
+  void Bool(const char* key, const bool* v) { s_ << "  " << key << ": " << (*v ? "true" : "false") << "\n"; }
   void List(const char* key, double, double, const std::vector<double>* v) {
     s_ << "  " << key << ": [";
     for (std::size_t i = 0; i < v->size(); ++i) s_ << (i ? ", " : "") << (*v)[i];

@@ -15,6 +15,10 @@ bool MpcControllerOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = "nmpc." + e;
     return false;
   }
+  if (!model_error.IsValid(&e)) {
+    if (error != nullptr) *error = "model_error." + e;
+    return false;
+  }
   if (!gears.IsValid(&e)) {
     if (error != nullptr) *error = "gears." + e;
     return false;
@@ -38,7 +42,7 @@ const MpcControllerOptions& Checked(const MpcControllerOptions& o) {
 
 MpcController::MpcController(const models::VehicleParams& params, const MpcControllerOptions& options,
                              Controller* fallback)
-    : options_(Checked(options)), fallback_(fallback), nmpc_(params, options_.nmpc), shifter_(options_.gears) {
+    : options_(Checked(options)), fallback_(fallback), nmpc_(params, options_.nmpc, options_.model_error), shifter_(options_.gears) {
   if (fallback_ == nullptr) throw std::runtime_error("control/mpc: MpcController needs a fallback controller");
 }
 

@@ -29,6 +29,8 @@ struct MpcControllerOptions {
   /// speed and when a solve fails; resolved by whoever builds the controller from a file.
   std::string fallback = "pp";
   NmpcOptions nmpc;
+  /// The offset-free part: the model-error (disturbance) estimator feeding the prediction.
+  ModelErrorEstimatorOptions model_error;
   GearShiftOptions gears;
   /// Drivable width left/right of the raceline until LocalPath carries track bounds [m].
   /// Domain [0, 100].

@@ -34,6 +34,7 @@ NmpcMeasurement MakeMeasurement(const estimation::StateEstimate& est, const plan
   m.throttle_pct = throttle_pct;
   m.brake_front_kPa = brake_front_kPa;
   m.brake_rear_kPa = brake_rear_kPa;
+  m.lateral_specific_force_mps2 = est.ay_mps2;
   return m;
 }
 
@@ -46,8 +47,58 @@ const NmpcOptions& Checked(const NmpcOptions& o, const models::VehicleParams& p)
 }
 }  // namespace
 
+namespace {
+ModelErrorEstimatorOptions Disabled() {
+  ModelErrorEstimatorOptions o;
+  o.enabled = false;
+  return o;
+}
+}  // namespace
+
+/// The model-error estimator's prediction: the controller's own delay-aware prediction over one
+/// cycle on the reference of the previous update; the specific force on the current one.
+class NmpcController::EstimatorPredictor final : public OneCyclePredictor {
+ public:
+  EstimatorPredictor(const NmpcController& c, const PathReference& prev_ref, const PathReference& ref, int gear,
+                     double t_from, double t_to)
+      : c_(c), prev_ref_(prev_ref), ref_(ref), gear_(gear), t_from_(t_from), t_to_(t_to) {}
+  bool Predict(const PathState<double>& z_from, const PredictionDisturbance& d,
+               PathState<double>* z_to) const noexcept override {
+    *z_to = c_.Predict(z_from, t_from_, t_to_, prev_ref_, gear_, d);
+    for (double v : *z_to)
+      if (!std::isfinite(v)) return false;
+    return true;
+  }
+  double LateralSpecificForce(const PathState<double>& z) const noexcept override {
+    ModelContext ctx = c_.problem_.context();
+    ctx.ref = &ref_;
+    ctx.gear = gear_;
+    ctx.disturbance = PredictionDisturbance{};
+    const InputVector<double> u{z[models::kSteer], 0.0, 0.0};  // the tyre forces do not depend on u
+    PathState<double> zdot{};
+    models::ModelOutputs<double> o{};
+    ComputeBodyDerivative(ctx, z, u, &zdot, &o);
+    return o.specific_force_y_mps2;
+  }
+
+ private:
+  const NmpcController& c_;
+  const PathReference& prev_ref_;
+  const PathReference& ref_;
+  int gear_;
+  double t_from_, t_to_;
+};
+
 NmpcController::NmpcController(const models::VehicleParams& params, const NmpcOptions& options)
-    : params_(params), opt_(Checked(options, params)), problem_(params, opt_), solver_(&problem_) {
+    : NmpcController(params, options, Disabled()) {}
+
+NmpcController::NmpcController(const models::VehicleParams& params, const NmpcOptions& options,
+                               const ModelErrorEstimatorOptions& estimator)
+    : params_(params),
+      opt_(Checked(options, params)),
+      problem_(params, opt_),
+      solver_(&problem_),
+      estimator_(estimator) {
   const auto n = static_cast<std::size_t>(problem_.num_variables());
   const auto m = static_cast<std::size_t>(problem_.num_constraints());
   for (PrimalDual* pd : {&solution_, &start_}) {
@@ -60,6 +111,7 @@ NmpcController::NmpcController(const models::VehicleParams& params, const NmpcOp
 }
 
 bool NmpcController::Finite(const NmpcMeasurement& m) {
+  // lateral_specific_force_mps2 may be NaN (not available).
   const double v[] = {m.t_s, m.s_m, m.n_m, m.mu_rad, m.vx_mps, m.vy_mps, m.yaw_rate_radps, m.steer_rad,
                       m.throttle_pct, m.brake_front_kPa, m.brake_rear_kPa};
   for (double x : v)
@@ -101,6 +153,8 @@ void NmpcController::Reset() noexcept {
   start_.valid = false;
   engaged_ = false;
   info_ = NmpcStepInfo{};
+  estimator_.Reset();
+  problem_.SetDisturbance(PredictionDisturbance{});
 }
 
 InputVector<double> NmpcController::LastSent(const NmpcMeasurement& m) const noexcept {
@@ -115,12 +169,19 @@ PathState<double> NmpcController::PredictOverDelay(const NmpcMeasurement& m, con
 
 PathState<double> NmpcController::Predict(const PathState<double>& z_from, double t_from, double t_to,
                                           const PathReference& ref, int gear) const noexcept {
+  return Predict(z_from, t_from, t_to, ref, gear, problem_.disturbance());
+}
+
+PathState<double> NmpcController::Predict(const PathState<double>& z_from, double t_from, double t_to,
+                                          const PathReference& ref, int gear,
+                                          const PredictionDisturbance& disturbance) const noexcept {
   PathState<double> z = z_from;
   if (!(t_to > t_from)) return z;
   const double d = opt_.actuator_delay_s;
   ModelContext ctx = problem_.context();
   ctx.ref = &ref;
   ctx.gear = gear;
+  ctx.disturbance = disturbance;
   const double h_max = opt_.interval_s / opt_.substeps_per_interval;
   // The plant's input at time tau is the newest command sent at or before tau - d.
   auto active = [&](double tau, double* next_change) {
@@ -212,14 +273,39 @@ bool NmpcController::ShiftWarmStart(double elapsed_s, const PathState<double>& z
   return true;
 }
 
+PathState<double> NmpcController::EstimateModelError(const NmpcMeasurement& m, const PathReference& ref,
+                                                     int gear) noexcept {
+  const PathState<double> z = ToPathState(m);
+  if (!estimator_.options().enabled) {
+    problem_.SetDisturbance(PredictionDisturbance{});
+    info_.disturbance = PredictionDisturbance{};
+    info_.model_error = estimator_.status();
+    return z;
+  }
+  const EstimatorPredictor predictor(*this, estimator_ref_, ref, estimator_gear_, estimator_.last_update_time_s(),
+                                     m.t_s);
+  info_.model_error = estimator_.Update(z, m.lateral_specific_force_mps2, m.t_s, predictor);
+  estimator_ref_ = ref;
+  estimator_gear_ = gear;
+  info_.disturbance = estimator_.disturbance();
+  problem_.SetDisturbance(info_.disturbance);
+  return estimator_.StartState(z);
+}
+
 Status NmpcController::Prepare(const NmpcMeasurement& m, const PathReference& ref, int gear, const Command& last_command) {
-  info_ = NmpcStepInfo{info_.result, {}, {}, info_.consecutive_failures};
+  {
+    NmpcStepInfo fresh;
+    fresh.result = info_.result;
+    fresh.consecutive_failures = info_.consecutive_failures;
+    info_ = fresh;
+  }
   if (!Finite(m) || ref.size < 2) {
     info_.result = NmpcResult::kInvalidInput;
     return {StatusCode::kFailed, "mpc: invalid measurement or reference"};
   }
   RecordSentCommand(last_command, m.t_s);
-  const PathState<double> z0 = PredictOverDelay(m, ref, gear);
+  const PathState<double> z_start = EstimateModelError(m, ref, gear);
+  const PathState<double> z0 = Predict(z_start, m.t_s, m.t_s + opt_.actuator_delay_s, ref, gear);
   info_.initial_state = z0;
   const InputVector<double> u_prev = LastSent(m);
   problem_.SetData(&ref, z0, u_prev, gear);
@@ -241,11 +327,15 @@ Status NmpcController::Step(const NmpcMeasurement& m, const PathReference& ref, 
   if (!Finite(m) || ref.size < 2) {
     info_.result = NmpcResult::kInvalidInput;
     ++info_.consecutive_failures;
+    estimator_.Reset();
+    info_.model_error = estimator_.status();
     return {StatusCode::kFailed, "mpc: invalid measurement or reference"};
   }
   engaged_ = m.vx_mps >= opt_.min_engage_speed_mps;
   if (!engaged_) {
     info_.result = NmpcResult::kNotEngaged;
+    estimator_.Reset();
+    info_.model_error = estimator_.status();
     return {StatusCode::kFailed, "mpc: not engaged (below minimum engage speed)"};
   }
   if (!solution_.valid) {
@@ -253,7 +343,8 @@ Status NmpcController::Step(const NmpcMeasurement& m, const PathReference& ref, 
     ++info_.consecutive_failures;
     return {StatusCode::kFailed, "mpc: not prepared (no warm start)"};
   }
-  const PathState<double> z0 = PredictOverDelay(m, ref, gear);
+  const PathState<double> z_start = EstimateModelError(m, ref, gear);
+  const PathState<double> z0 = Predict(z_start, m.t_s, m.t_s + opt_.actuator_delay_s, ref, gear);
   info_.initial_state = z0;
   problem_.SetData(&ref, z0, LastSent(m), gear);
   if (!ShiftWarmStart(m.t_s - solution_t_s_, z0)) {

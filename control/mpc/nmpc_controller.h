@@ -14,9 +14,11 @@
 //  - StopRecommended() turns true after max_consecutive_failures failed cycles in a row.
 
 #include <array>
+#include <limits>
 
 #include "control/command.h"
 #include "control/mpc/ipopt_solver.h"
+#include "control/mpc/model_error_estimator.h"
 #include "control/mpc/nmpc_options.h"
 #include "control/mpc/nmpc_problem.h"
 #include "control/mpc/path_reference.h"
@@ -39,6 +41,8 @@ struct NmpcMeasurement {
   double throttle_pct = 0.0;   ///< actual throttle (accelerator report)
   double brake_front_kPa = 0.0;  ///< actual pressures (brake pressure report)
   double brake_rear_kPa = 0.0;
+  /// Accelerometer lateral specific force (body y), for the model-error estimator; NaN: none.
+  double lateral_specific_force_mps2 = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Builds the measurement from the estimate and the local path the reference was filled from:
@@ -63,12 +67,17 @@ struct NmpcStepInfo {
   SolveStats stats;
   PathState<double> initial_state{};  ///< after the delay prediction
   int consecutive_failures = 0;
+  ModelErrorStatus model_error;        ///< the disturbance estimator's status this cycle
+  PredictionDisturbance disturbance;   ///< what the prediction used this cycle
 };
 
 class NmpcController {
  public:
   /// Throws std::runtime_error when options or params are invalid. params must outlive this.
   NmpcController(const models::VehicleParams& params, const NmpcOptions& options);
+  /// With the offset-free part: the model-error estimator's options (enabled or not).
+  NmpcController(const models::VehicleParams& params, const NmpcOptions& options,
+                 const ModelErrorEstimatorOptions& estimator);
 
   /// The first, cold solve (no time cap; cold_max_iterations), done before the MPC is engaged.
   /// last_command: what is being sent now (by the baseline). Status ok when it converged.
@@ -82,7 +91,8 @@ class NmpcController {
   /// the baseline's command in a fallback cycle.
   void RecordSentCommand(const Command& cmd, double t_s) noexcept;
 
-  /// Forgets the warm start (the next Step reports kNotPrepared until Prepare()).
+  /// Forgets the warm start and the model-error estimate (the next Step reports kNotPrepared until
+  /// Prepare()).
   void Reset() noexcept;
 
   bool prepared() const { return solution_.valid; }
@@ -91,6 +101,7 @@ class NmpcController {
   const NmpcStepInfo& last() const { return info_; }
   const NmpcOptions& options() const { return opt_; }
   const NmpcProblem& problem() const { return problem_; }
+  const ModelErrorEstimator& estimator() const { return estimator_; }
 
   /// The last solution: predicted path state of node k (0..N) and input of interval k (0..N-1),
   /// physical units, s on the reference of that solve.
@@ -102,8 +113,12 @@ class NmpcController {
   /// Path state z at t_from predicted to t_to with the model, the plant receiving at time tau the
   /// newest recorded command sent at or before tau - actuator_delay_s (before any record: the
   /// actuator states of z, held).
+  /// Uses the disturbance of the last Step (zero before any).
   PathState<double> Predict(const PathState<double>& z, double t_from, double t_to, const PathReference& ref,
                             int gear) const noexcept;
+  /// Same with a given disturbance.
+  PathState<double> Predict(const PathState<double>& z, double t_from, double t_to, const PathReference& ref,
+                            int gear, const PredictionDisturbance& d) const noexcept;
 
  private:
   static constexpr int kHistory = 32;
@@ -117,6 +132,10 @@ class NmpcController {
   void Record(const InputVector<double>& u, double t_s) noexcept;
   static bool Finite(const NmpcMeasurement& m);
   PathState<double> ToPathState(const NmpcMeasurement& m) const;
+  /// Runs the model-error estimator on measurement m and sets the problem's disturbance; returns
+  /// the state the delay prediction starts from.
+  PathState<double> EstimateModelError(const NmpcMeasurement& m, const PathReference& ref, int gear) noexcept;
+  class EstimatorPredictor;
 
   const models::VehicleParams& params_;
   NmpcOptions opt_;
@@ -130,6 +149,9 @@ class NmpcController {
   int history_head_ = 0;  ///< index of the newest entry
   bool engaged_ = false;
   NmpcStepInfo info_;
+  ModelErrorEstimator estimator_;
+  PathReference estimator_ref_;  ///< the reference of the estimator's last update (its s is on it)
+  int estimator_gear_ = 1;
 };
 
 }  // namespace chicane::control::mpc

@@ -218,11 +218,13 @@ SolveStats IpoptSolver::Solve(const PrimalDual& start, bool warm, int max_iterat
   {
     std::lock_guard<std::mutex> lock(common::IpoptMutex());
     const double cpu0 = ThreadCpuSeconds();
+    const double worker_cpu0 = problem_->worker_cpu_time_s();
     t.t_start = Clock::now();
     t.t_last_iter = t.t_start;
     status = handles_->app->OptimizeTNLP(handles_->tnlp);
     stats.solve_time_s = Seconds(Clock::now() - t.t_start);
-    stats.solve_cpu_time_s = ThreadCpuSeconds() - cpu0;
+    // This thread plus the derivative worker threads (NmpcOptions::derivative_threads).
+    stats.solve_cpu_time_s = ThreadCpuSeconds() - cpu0 + (problem_->worker_cpu_time_s() - worker_cpu0);
   }
   stats.ipopt_status = static_cast<int>(status);
   stats.iterations = t.iterations;

@@ -33,7 +33,7 @@ struct SolveStats {
   int ipopt_status = 0;            ///< Ipopt::ApplicationReturnStatus
   int iterations = 0;
   double solve_time_s = 0.0;       ///< wall time of OptimizeTNLP, lock excluded
-  double solve_cpu_time_s = 0.0;   ///< CPU time of the solving thread over the same span
+  double solve_cpu_time_s = 0.0;   ///< CPU time of the solving thread and the derivative workers over the same span
   double objective = 0.0;
   double max_equality_violation = 0.0;  ///< of the returned iterate, NLP units
   // Time inside our callbacks, to tell evaluation from MUMPS (the rest of solve_time_s).

@@ -57,7 +57,8 @@ bool NmpcOptions::IsValid(std::string* error) const {
                   InRange(max_solve_time_s, 0.0, 1.0, false, "max_solve_time_s", error) &&
                   InRange(degraded_max_violation, 0.0, 1.0, true, "degraded_max_violation", error) &&
                   IntInRange(max_consecutive_failures, 1, 1000, "max_consecutive_failures", error) &&
-                  IntInRange(print_level, 0, 12, "print_level", error);
+                  IntInRange(print_level, 0, 12, "print_level", error) &&
+                  IntInRange(derivative_threads, 1, 8, "derivative_threads", error);
   return ok;
 }
 

@@ -66,6 +66,11 @@ struct NmpcOptions {
   /// Consecutive failed cycles after which StopRecommended() turns true. Domain [1, 1000].
   int max_consecutive_failures = 5;
   int print_level = 0;                     ///< Ipopt print_level. Domain [0, 12].
+  /// Threads evaluating the per-stage Jacobian and Hessian blocks (the calling thread plus
+  /// derivative_threads - 1 workers created with the problem). 2 suits the car's two cores; in
+  /// simulation runs that already fill the cores (parallel A/B processes) 1 avoids the hand-off.
+  /// Domain [1, 8].
+  int derivative_threads = 2;
 
   bool IsValid(std::string* error) const;
 };

@@ -1,7 +1,13 @@
 #include "control/mpc/nmpc_problem.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <thread>
 
 #include "models/scalar.h"
 #include "models/second_order.h"
@@ -79,13 +85,107 @@ struct NmpcProblem::Scratch {
   std::vector<Eval> evals;
 };
 
-NmpcProblem::~NmpcProblem() = default;
+/// The worker threads of the stage-parallel derivative evaluations: thread t (0 = the caller)
+/// takes stages [t n / T, (t + 1) n / T). Each stage writes only its own Jacobian rows and Hessian
+/// block, so the threads share no output. Created once; a job allocates nothing.
+struct NmpcProblem::Workers {
+  enum class Job { kNone, kJacobian, kHessian };
+  std::mutex m;
+  std::condition_variable start_cv, done_cv;
+  std::uint64_t generation = 0;
+  int pending = 0;
+  bool stop = false;
+  Job job = Job::kNone;
+  const double* x = nullptr;
+  const double* lambda = nullptr;
+  double* values = nullptr;
+  double cpu_s = 0.0;  ///< summed thread CPU time of the workers' jobs
+  std::vector<std::thread> threads;
+
+  static double ThreadCpuSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+};
+
+void NmpcProblem::WorkerLoop(int t) noexcept {
+  Workers& w = *workers_;
+  std::uint64_t seen = 0;
+  for (;;) {
+    std::unique_lock<std::mutex> lock(w.m);
+    w.start_cv.wait(lock, [&] { return w.stop || w.generation != seen; });
+    if (w.stop) return;
+    seen = w.generation;
+    const Workers::Job job = w.job;
+    const double* x = w.x;
+    const double* lambda = w.lambda;
+    double* values = w.values;
+    lock.unlock();
+    const double cpu0 = Workers::ThreadCpuSeconds();
+    RunStages(job == Workers::Job::kHessian, t, x, lambda, values);
+    const double cpu = Workers::ThreadCpuSeconds() - cpu0;
+    lock.lock();
+    w.cpu_s += cpu;
+    if (--w.pending == 0) w.done_cv.notify_one();
+  }
+}
+
+void NmpcProblem::RunStages(bool hessian, int t, const double* x, const double* lambda, double* values) const noexcept {
+  const int threads = static_cast<int>(scratch_.size());
+  const int begin = t * n_ / threads;
+  const int end = (t + 1) * n_ / threads;
+  for (int k = begin; k < end; ++k) {
+    if (hessian) {
+      HessianStage(x, k, lambda, values, scratch_[static_cast<std::size_t>(t)].get());
+    } else {
+      JacobianStage(x, k, values + jac_stage_begin_[static_cast<std::size_t>(k)]);
+    }
+  }
+}
+
+void NmpcProblem::ParallelStages(bool hessian, const double* x, const double* lambda, double* values) const noexcept {
+  if (!workers_) {
+    RunStages(hessian, 0, x, lambda, values);
+    return;
+  }
+  Workers& w = *workers_;
+  {
+    std::lock_guard<std::mutex> lock(w.m);
+    w.job = hessian ? Workers::Job::kHessian : Workers::Job::kJacobian;
+    w.x = x;
+    w.lambda = lambda;
+    w.values = values;
+    w.pending = static_cast<int>(w.threads.size());
+    ++w.generation;
+  }
+  w.start_cv.notify_all();
+  RunStages(hessian, 0, x, lambda, values);
+  std::unique_lock<std::mutex> lock(w.m);
+  w.done_cv.wait(lock, [&] { return w.pending == 0; });
+}
+
+double NmpcProblem::worker_cpu_time_s() const noexcept {
+  if (!workers_) return 0.0;
+  std::lock_guard<std::mutex> lock(workers_->m);
+  return workers_->cpu_s;
+}
+
+NmpcProblem::~NmpcProblem() {
+  if (!workers_) return;
+  {
+    std::lock_guard<std::mutex> lock(workers_->m);
+    workers_->stop = true;
+  }
+  workers_->start_cv.notify_all();
+  for (std::thread& th : workers_->threads) th.join();
+}
 
 void NmpcProblem::AddIntervalHessian(const double* x, int k, const std::array<double, kNumPathStates>& weight,
-                                     double* values) const noexcept {
+                                     double* values, Scratch* scratch) const noexcept {
   const int m = opt_.substeps_per_interval;
   const double h = opt_.interval_s / m;
-  std::vector<Scratch::Eval>& ev = scratch_->evals;
+  std::vector<Scratch::Eval>& ev = scratch->evals;
   PathState<double> y = StateAt(x, k);
   const InputVector<double> u = InputAt(x, k);
   // Sensitivities of the interval's start state and input with respect to the NLP variables.
@@ -219,6 +319,7 @@ NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions&
   for (int i = 0; i < kNz; ++i) add_j(i, Z(0, i));
   for (int k = 0; k < n_; ++k) {
     const int r0 = RowStage(k);
+    jac_stage_begin_.push_back(static_cast<int>(jac_rows_.size()));
     for (int j = 0; j < kNu; ++j) {
       add_j(r0 + j, U(k, j));
       if (k > 0) add_j(r0 + j, U(k - 1, j));
@@ -238,6 +339,7 @@ NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions&
       for (int w = 0; w < kNw; ++w) add_j(r, Z(k, 0) + w);
     }
   }
+  jac_stage_begin_final_ = static_cast<int>(jac_rows_.size());
   for (int t = 0; t < 2; ++t) {
     add_j(RowFinalTrack() + t, Z(n_, kS));
     add_j(RowFinalTrack() + t, Z(n_, kN));
@@ -265,8 +367,15 @@ NmpcProblem::NmpcProblem(const models::VehicleParams& params, const NmpcOptions&
     for (int b = 0; b <= a; ++b) add_h(Z(n_, 0) + a, Z(n_, 0) + b);
   hess_slack_begin_.push_back(static_cast<int>(hess_rows_.size()));
   add_h(SlackTrack(n_), SlackTrack(n_));
-  scratch_ = std::make_unique<Scratch>();
-  scratch_->evals.resize(static_cast<std::size_t>(4 * opt_.substeps_per_interval));
+  const int threads = std::clamp(opt_.derivative_threads, 1, n_);
+  for (int t = 0; t < threads; ++t) {
+    scratch_.push_back(std::make_unique<Scratch>());
+    scratch_.back()->evals.resize(static_cast<std::size_t>(4 * opt_.substeps_per_interval));
+  }
+  if (threads > 1) {
+    workers_ = std::make_unique<Workers>();
+    for (int t = 1; t < threads; ++t) workers_->threads.emplace_back([this, t] { WorkerLoop(t); });
+  }
 }
 
 void NmpcProblem::SetData(const PathReference* ref, const PathState<double>& z_init, const InputVector<double>& u_prev,
@@ -447,57 +556,61 @@ void NmpcProblem::JacobianStructure(int* rows, int* cols) const noexcept {
 }
 
 void NmpcProblem::JacobianValues(const double* x, double* values) const noexcept {
+  for (int i = 0; i < kNz; ++i) values[i] = 1.0;
+  ParallelStages(false, x, nullptr, values);
+  TrackJacobian(x, n_, values + jac_stage_begin_final_);
+}
+
+void NmpcProblem::TrackJacobian(const double* x, int k, double* values) const noexcept {
   const PathReference& ref = *ctx_.ref;
+  const double s = x[Z(k, kS)] * kStateScale[kS];
+  const double dl = ref.Slope(ref.width_left_m, s) * kStateScale[kS];
+  const double dr = ref.Slope(ref.width_right_m, s) * kStateScale[kS];
+  values[0] = -dl;
+  values[1] = kStateScale[kN];
+  values[2] = -1.0;
+  values[3] = dr;
+  values[4] = kStateScale[kN];
+  values[5] = 1.0;
+}
+
+void NmpcProblem::JacobianStage(const double* x, int k, double* values) const noexcept {
   int p = 0;
-  for (int i = 0; i < kNz; ++i) values[p++] = 1.0;
-  auto track = [&](int k) {
-    const double s = x[Z(k, kS)] * kStateScale[kS];
-    const double dl = ref.Slope(ref.width_left_m, s) * kStateScale[kS];
-    const double dr = ref.Slope(ref.width_right_m, s) * kStateScale[kS];
-    values[p++] = -dl;
-    values[p++] = kStateScale[kN];
-    values[p++] = -1.0;
-    values[p++] = dr;
-    values[p++] = kStateScale[kN];
+  for (int j = 0; j < kNu; ++j) {
     values[p++] = 1.0;
-  };
-  for (int k = 0; k < n_; ++k) {
-    for (int j = 0; j < kNu; ++j) {
-      values[p++] = 1.0;
-      if (k > 0) values[p++] = -1.0;
-    }
-    track(k);
-    {
-      PathState<Ad10> z;
-      for (int i = 0; i < kNz; ++i)
-        z[static_cast<std::size_t>(i)] =
-            SeedFirstOrder<kNz>(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)], kStateScale[static_cast<std::size_t>(i)], i);
-      Ad10 uf, ur;
-      ComputeUtilisation(ctx_, z, &uf, &ur);
-      for (int i = 0; i < kNz; ++i) values[p++] = uf.derivatives()[i];
-      values[p++] = -1.0;
-      for (int i = 0; i < kNz; ++i) values[p++] = ur.derivatives()[i];
-      values[p++] = -1.0;
-    }
-    PathState<Ad13> z;
-    InputVector<Ad13> u;
-    for (int i = 0; i < kNz; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      z[ui] = SeedFirstOrder<kNw>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
-    }
-    for (int j = 0; j < kNu; ++j) {
-      const auto uj = static_cast<std::size_t>(j);
-      u[uj] = SeedFirstOrder<kNw>(x[U(k, j)] * kInputScale[uj], kInputScale[uj], kNz + j);
-    }
-    PathState<Ad13> z1;
-    IntegrateInterval(ctx_, z, u, opt_.interval_s, opt_.substeps_per_interval, &z1);
-    for (int i = 0; i < kNz; ++i) {
-      const double inv = 1.0 / kStateScale[static_cast<std::size_t>(i)];
-      values[p++] = 1.0;
-      for (int w = 0; w < kNw; ++w) values[p++] = -z1[static_cast<std::size_t>(i)].derivatives()[w] * inv;
-    }
+    if (k > 0) values[p++] = -1.0;
   }
-  track(n_);
+  TrackJacobian(x, k, values + p);
+  p += 6;
+  {
+    PathState<Ad10> z;
+    for (int i = 0; i < kNz; ++i)
+      z[static_cast<std::size_t>(i)] =
+          SeedFirstOrder<kNz>(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)], kStateScale[static_cast<std::size_t>(i)], i);
+    Ad10 uf, ur;
+    ComputeUtilisation(ctx_, z, &uf, &ur);
+    for (int i = 0; i < kNz; ++i) values[p++] = uf.derivatives()[i];
+    values[p++] = -1.0;
+    for (int i = 0; i < kNz; ++i) values[p++] = ur.derivatives()[i];
+    values[p++] = -1.0;
+  }
+  PathState<Ad13> z;
+  InputVector<Ad13> u;
+  for (int i = 0; i < kNz; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    z[ui] = SeedFirstOrder<kNw>(x[Z(k, i)] * kStateScale[ui], kStateScale[ui], i);
+  }
+  for (int j = 0; j < kNu; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    u[uj] = SeedFirstOrder<kNw>(x[U(k, j)] * kInputScale[uj], kInputScale[uj], kNz + j);
+  }
+  PathState<Ad13> z1;
+  IntegrateInterval(ctx_, z, u, opt_.interval_s, opt_.substeps_per_interval, &z1);
+  for (int i = 0; i < kNz; ++i) {
+    const double inv = 1.0 / kStateScale[static_cast<std::size_t>(i)];
+    values[p++] = 1.0;
+    for (int w = 0; w < kNw; ++w) values[p++] = -z1[static_cast<std::size_t>(i)].derivatives()[w] * inv;
+  }
 }
 
 void NmpcProblem::HessianStructure(int* rows, int* cols) const noexcept {
@@ -543,33 +656,37 @@ void NmpcProblem::HessianValues(const double* x, double obj_factor, const double
   }
   values[hess_slack_begin_[static_cast<std::size_t>(n_)]] += obj_factor * 2.0 * opt_.slack_l2_weight;
 
-  // Constraints: friction utilisation (tyre states only) and the dynamics (states and inputs).
-  for (int k = 0; k < n_; ++k) {
-    const int r0 = RowStage(k);
-    const double lf = lambda[r0 + kNu + 2];
-    const double lr = lambda[r0 + kNu + 3];
-    if (lf != 0.0 || lr != 0.0) {
-      using ST = models::SecondOrder<kTyreArgs.size()>;
-      PathState<ST> z;
-      for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = ST(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)]);
-      for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a) {
-        const auto arg = static_cast<std::size_t>(kTyreArgs[static_cast<std::size_t>(a)]);
-        z[arg] = ST::Variable(x[Z(k, static_cast<int>(arg))] * kStateScale[arg], a, kStateScale[arg]);
-      }
-      ST uf, ur;
-      ComputeUtilisation(ctx_, z, &uf, &ur);
-      for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a)
-        for (int b = 0; b <= a; ++b) {
-          // kTyreArgs is increasing, so (a >= b) maps to the lower triangle.
-          values[HessBlockIndex(k, kTyreArgs[static_cast<std::size_t>(a)], kTyreArgs[static_cast<std::size_t>(b)])] +=
-              lf * uf.hessian(a, b) + lr * ur.hessian(a, b);
-        }
+  // Constraints: friction utilisation (tyre states only) and the dynamics (states and inputs),
+  // stage by stage (each writes only its own block), on the derivative threads.
+  ParallelStages(true, x, lambda, values);
+}
+
+void NmpcProblem::HessianStage(const double* x, int k, const double* lambda, double* values,
+                               Scratch* scratch) const noexcept {
+  const int r0 = RowStage(k);
+  const double lf = lambda[r0 + kNu + 2];
+  const double lr = lambda[r0 + kNu + 3];
+  if (lf != 0.0 || lr != 0.0) {
+    using ST = models::SecondOrder<kTyreArgs.size()>;
+    PathState<ST> z;
+    for (int i = 0; i < kNz; ++i) z[static_cast<std::size_t>(i)] = ST(x[Z(k, i)] * kStateScale[static_cast<std::size_t>(i)]);
+    for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a) {
+      const auto arg = static_cast<std::size_t>(kTyreArgs[static_cast<std::size_t>(a)]);
+      z[arg] = ST::Variable(x[Z(k, static_cast<int>(arg))] * kStateScale[arg], a, kStateScale[arg]);
     }
-    // g_dyn_i = z_{k+1,i} - F_i / scale_i: weight -lambda_i / scale_i on the physical F_i.
-    std::array<double, kNumPathStates> weight{};
-    for (int i = 0; i < kNz; ++i) weight[static_cast<std::size_t>(i)] = -lambda[r0 + kNu + 4 + i] / kStateScale[static_cast<std::size_t>(i)];
-    AddIntervalHessian(x, k, weight, values);
+    ST uf, ur;
+    ComputeUtilisation(ctx_, z, &uf, &ur);
+    for (int a = 0; a < static_cast<int>(kTyreArgs.size()); ++a)
+      for (int b = 0; b <= a; ++b) {
+        // kTyreArgs is increasing, so (a >= b) maps to the lower triangle.
+        values[HessBlockIndex(k, kTyreArgs[static_cast<std::size_t>(a)], kTyreArgs[static_cast<std::size_t>(b)])] +=
+            lf * uf.hessian(a, b) + lr * ur.hessian(a, b);
+      }
   }
+  // g_dyn_i = z_{k+1,i} - F_i / scale_i: weight -lambda_i / scale_i on the physical F_i.
+  std::array<double, kNumPathStates> weight{};
+  for (int i = 0; i < kNz; ++i) weight[static_cast<std::size_t>(i)] = -lambda[r0 + kNu + 4 + i] / kStateScale[static_cast<std::size_t>(i)];
+  AddIntervalHessian(x, k, weight, values, scratch);
 }
 
 double NmpcProblem::MaxEqualityViolation(const double* x) const noexcept {

@@ -104,15 +104,28 @@ class NmpcProblem {
   void SetInput(int k, const InputVector<double>& u, double* x) const noexcept;
 
   const ModelContext& context() const { return ctx_; }
+  /// CPU time the derivative worker threads (options().derivative_threads - 1 of them) have spent
+  /// on evaluations since construction [s]; the calling thread's own time is not included.
+  double worker_cpu_time_s() const noexcept;
   const NmpcOptions& options() const { return opt_; }
 
  private:
   int HessBlockIndex(int k, int a, int b) const;  ///< slot of (a >= b) in stage/node block k
   struct Scratch;
+  struct Workers;
   /// Adds the Hessian of sum_i weight_i F_i(z_k, u_k) (F the interval map, physical) with respect
   /// to the NLP variables (z_k, u_k) to the lower triangle of stage block k.
   void AddIntervalHessian(const double* x, int k, const std::array<double, kNumPathStates>& weight,
-                          double* values) const noexcept;
+                          double* values, Scratch* scratch) const noexcept;
+  /// Stage k's constraint part of the Hessian (friction, dynamics) into its block.
+  void HessianStage(const double* x, int k, const double* lambda, double* values, Scratch* scratch) const noexcept;
+  /// Stage k's Jacobian rows (values from the stage's first slot on).
+  void JacobianStage(const double* x, int k, double* values) const noexcept;
+  void TrackJacobian(const double* x, int k, double* values) const noexcept;
+  /// Stages split over the derivative threads; returns when all are done.
+  void ParallelStages(bool hessian, const double* x, const double* lambda, double* values) const noexcept;
+  void RunStages(bool hessian, int t, const double* x, const double* lambda, double* values) const noexcept;
+  void WorkerLoop(int t) noexcept;
 
   const NmpcOptions& opt_;
   int n_;
@@ -131,7 +144,10 @@ class NmpcProblem {
   std::vector<int> hess_block_begin_;   ///< first slot of stage k's dense block
   std::vector<int> hess_slack_begin_;   ///< first slot of stage k's slack diagonal(s)
   std::vector<int> hess_cross_begin_;   ///< first slot of the (u_k, u_{k-1}) entries, k >= 1
-  std::unique_ptr<Scratch> scratch_;    ///< per-evaluation records of the Hessian passes
+  std::vector<int> jac_stage_begin_;    ///< first Jacobian slot of stage k
+  int jac_stage_begin_final_ = 0;       ///< first Jacobian slot of node N's track rows
+  std::vector<std::unique_ptr<Scratch>> scratch_;  ///< per thread: records of the Hessian passes
+  std::unique_ptr<Workers> workers_;    ///< null with one derivative thread
 };
 
 }  // namespace chicane::control::mpc

@@ -176,6 +176,33 @@ TEST_F(NmpcDerivativesTest, HessianOfLagrangianMatchesSecondDifferences) {
   RecordProperty("worst_relative_error", std::to_string(worst));
 }
 
+TEST_F(NmpcDerivativesTest, StageParallelEvaluationEqualsSingleThreaded) {
+  // Each stage is computed by one thread into its own slots: the values must not depend on the
+  // thread count (bit-identical), with more threads than stages too.
+  std::vector<double> jac_ref, hess_ref;
+  for (int threads : {1, 2, 3, 8}) {
+    NmpcOptions o = opt;
+    o.derivative_threads = threads;
+    NmpcProblem q(p, o);
+    q.SetData(&ref, problem->StateAt(x.data(), 0), InputVector<double>{0.012, 28.0, 200.0}, 6);
+    q.SetDisturbance(problem->disturbance());
+    std::vector<double> jac(static_cast<std::size_t>(q.jacobian_nonzeros()));
+    std::vector<double> hess(static_cast<std::size_t>(q.hessian_nonzeros()));
+    for (int rep = 0; rep < 3; ++rep) {  // the workers are reused across evaluations
+      q.JacobianValues(x.data(), jac.data());
+      q.HessianValues(x.data(), obj_factor, lambda.data(), hess.data());
+    }
+    if (threads == 1) {
+      jac_ref = jac;
+      hess_ref = hess;
+      EXPECT_EQ(q.worker_cpu_time_s(), 0.0);
+      continue;
+    }
+    EXPECT_EQ(jac, jac_ref) << threads << " threads";
+    EXPECT_EQ(hess, hess_ref) << threads << " threads";
+  }
+}
+
 /// The second-order scalar against nested forward AutoDiff (an independent implementation of the
 /// same exact derivatives) on the shared model's body part, over all 13 (state, input) arguments
 /// at once: dynamic regime, kinematic blend (4 m/s) and full braking (friction-ellipse clamp).

@@ -38,6 +38,11 @@ void IntegrateWorld(const models::VehicleParams& p, const models::Input<double>&
   *x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// CHICANE_NMPC_BENCH_THREADS overrides NmpcOptions::derivative_threads (default 2).
+void ApplyThreadsFromEnvironment(NmpcOptions* opt) {
+  if (const char* env = std::getenv("CHICANE_NMPC_BENCH_THREADS")) opt->derivative_threads = std::max(1, std::atoi(env));
+}
+
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -59,6 +64,7 @@ void BM_NmpcOvalLap(benchmark::State& state) {
   // wall-time cap instead, as on the car.
   const char* cap = std::getenv("CHICANE_NMPC_BENCH_CAP_MS");
   opt.max_solve_time_s = cap != nullptr ? 1e-3 * std::atof(cap) : 0.0;
+  ApplyThreadsFromEnvironment(&opt);
   for (auto _ : state) {
     NmpcController mpc(p, opt);
     models::StateVector<double> x = models::StateVector<double>::Zero();
@@ -161,6 +167,7 @@ class NlpEvaluations : public benchmark::Fixture {
   void SetUp(const benchmark::State&) override {
     if (mpc) return;
     p = models::LoadVehicleParams(models::DefaultVehicleFile());
+    ApplyThreadsFromEnvironment(&opt);
     track.Reference(0.0, 56.0, 6.0, 90, 2.0, &ref);
     mpc = std::make_unique<NmpcController>(p, opt);
     NmpcMeasurement m;

@@ -19,6 +19,7 @@
 // thread that wakes on Submit and at least every stop_period_s. Submit, Poll and LatestReport are
 // noexcept and allocate nothing.
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -40,6 +41,23 @@ struct CanWriterOptions {
   /// and ay ~10 m/s^2, 1000 kPa at 2000 kPa/s spins, 600 kPa at 1000 kPa/s does not).
   double stop_brake_kPa = 600.0;
   double stop_brake_rate_kPa_per_s = 1000.0;
+  /// Steering during the stop. 0 (default): held at the last fresh command. > 0: the car's rear
+  /// track width [m], and the writer holds the path curvature the car had when the stop started
+  /// instead of the steering angle: the yaw rate from the rear wheel speeds, (v_RR - v_RL) /
+  /// track, over their mean speed, low-passed (stop_curvature_filter_s) while forwarding, is the
+  /// target; during the stop an integral law dδ/dt = (wheelbase / time constant) (κ0 - κ) steers
+  /// to it, within ±stop_steer_authority_rad of the held angle and only above
+  /// stop_curvature_min_speed_mps. Held steering tightens the line while the car brakes (on the
+  /// IMS banking the paper's freeze then leaves the track on the inside; sim/closed_loop.h).
+  double stop_curvature_track_m = 0.0;
+  double stop_curvature_wheelbase_m = 3.0;       ///< for the gain only (dδ ≈ wheelbase dκ)
+  double stop_curvature_time_constant_s = 0.3;
+  double stop_curvature_filter_s = 0.2;
+  double stop_steer_authority_rad = 0.05;
+  double stop_curvature_min_speed_mps = 5.0;
+  /// With a stop profile (SetStopCurvatureProfile), the target is read this far ahead of the
+  /// distance travelled, to cover the steering's dead time and lag [s of travel].
+  double stop_curvature_preview_s = 0.1;
 
   bool IsValid(std::string* error) const;
 };
@@ -70,8 +88,18 @@ class CanWriter {
   CanWriter(const CanWriter&) = delete;
   CanWriter& operator=(const CanWriter&) = delete;
 
-  /// A fresh command from the control loop (any thread).
-  void Submit(const RaptorCommand& command) noexcept;
+  /// A fresh command from the control loop (any thread), with the supervisor's operator shutdown
+  /// request (its controlled shutdown at standstill), forwarded with the command.
+  void Submit(const RaptorCommand& command, bool operator_shutdown_request = false) noexcept;
+  /// The path curvature the stop should follow [rad/m], every spacing_m from the car's position
+  /// (at most kMaxStopProfile points; more are ignored): the stack's plan for the case it freezes
+  /// (e.g. the raceline ahead), latched with the next fresh command. With a profile and curvature
+  /// hold on (stop_curvature_track_m > 0), the stop follows it over the distance travelled (rear
+  /// wheel speeds), steering with the feedforward wheelbase * (κ(s) - κ(0)) plus the integral law
+  /// on the measured curvature; past its end, its last value. Without one: the curvature at the
+  /// stop's start. n = 0 clears it.
+  static constexpr int kMaxStopProfile = 128;
+  void SetStopCurvatureProfile(const double* kappa_radpm, int n, double spacing_m) noexcept;
   /// One pass of the writer at time now_s. Returns the number of frames sent.
   std::size_t Poll(double now_s) noexcept;
 
@@ -83,6 +111,8 @@ class CanWriter {
   WriterState state() const noexcept { return state_.load(); }
   double stop_started_s() const noexcept { return stop_started_s_.load(); }
   RaptorReport LatestReport() const noexcept;
+  /// The interface's executed-versus-intended check as of the last Poll (for the supervisor).
+  ExecutionCheck LatestExecutionCheck() const noexcept;
   CanWriterCounters counters() const noexcept;
 
  private:
@@ -98,6 +128,10 @@ class CanWriter {
   mutable std::mutex slot_mutex_;
   std::condition_variable slot_cv_;
   RaptorCommand slot_command_;
+  bool slot_shutdown_request_ = false;
+  std::array<double, kMaxStopProfile> slot_profile_{};
+  int slot_profile_n_ = 0;
+  double slot_profile_spacing_m_ = 0.0;
   std::uint64_t slot_seq_ = 0;
 
   // Writer state (writer thread only, except the atomics).
@@ -105,12 +139,22 @@ class CanWriter {
   double last_fresh_s_ = 0.0;
   double last_stop_cycle_s_ = 0.0;
   RaptorCommand last_fresh_;
+  // Curvature hold: filtered curvature from the wheel speeds, its time, the stop's target and
+  // steering.
+  double curvature_filt_ = 0.0, curvature_t_s_ = -1.0, curvature_target_ = 0.0, stop_steer_rad_ = 0.0;
+  bool curvature_valid_ = false;
+  std::array<double, kMaxStopProfile> profile_{};  ///< latched with the last fresh command
+  int profile_n_ = 0;
+  double profile_spacing_m_ = 0.0, stop_distance_m_ = 0.0, stop_integral_rad_ = 0.0;
+  double ProfileAt(double s_m) const noexcept;
+  bool MeasuredCurvature(double* kappa) const noexcept;
   std::atomic<WriterState> state_{WriterState::kWaitingForFirstCommand};
   std::atomic<double> stop_started_s_{-1.0};
   std::atomic<bool> reset_requested_{false};
 
   mutable std::mutex report_mutex_;
   RaptorReport report_copy_;
+  ExecutionCheck check_copy_;
   CanWriterCounters counters_;       ///< published copy (report_mutex_)
   CanWriterCounters counters_work_;  ///< writer thread's own
 

@@ -125,6 +125,13 @@ int main(int argc, char** argv) {
                    "raptor: commands as CAN frames through the Raptor emulator | direct: into the plant")
       ->capture_default_str();
   simc->add_option("--can-config", sim_opts.can_config_file, "CAN mapping (default config/can/raptor_v14.yaml)");
+  simc->add_option("--can-writer", sim_opts.can_writer,
+                   "on: the independent CAN writer, controlled stop when commands go stale | off: the paper's car "
+                   "(a stack freeze ends in the Raptor's emergency shutdown)")
+      ->capture_default_str();
+  simc->add_option("--candump", sim_opts.candump_file, "Write the run's CAN traffic (both directions) as a candump -l log");
+  simc->add_option("--controller-latency", sim_opts.controller_latency,
+                   "SECONDS (fixed) | measured (thread CPU time per control step, non-deterministic); default: sim file");
   simc->callback([&] { exit_code = chicane::apps::RunSimCommand(sim_opts, std::cout); });
 
   chicane::experiments::AbOptions ab_opts;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
 
@@ -51,6 +52,22 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
     p.imu.yaw_rate_sigma_radps = p.imu.specific_force_sigma_mps2 = 0.0;
     p.wheel_speed.sigma_mps = p.steering_sensor.sigma_rad = p.engine_sensor.speed_sigma_rpm = 0.0;
   }
+  if (o.controller_latency == "measured") {
+    setup.sim.controller_latency_mode = sim::ControllerLatencyMode::kMeasured;
+  } else if (!o.controller_latency.empty()) {
+    std::size_t used = 0;
+    double l = std::numeric_limits<double>::quiet_NaN();
+    try {
+      l = std::stod(o.controller_latency, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != o.controller_latency.size() || !(l >= 0.0 && l <= 1.0))
+      throw std::runtime_error("sim: --controller-latency '" + o.controller_latency +
+                               "': expected seconds in [0, 1] or 'measured'");
+    setup.sim.controller_latency_mode = sim::ControllerLatencyMode::kFixed;
+    setup.sim.controller_latency_s = l;
+  }
   std::string why;
   if (!setup.sim.IsValid(&why)) throw std::runtime_error("sim: " + why);
 
@@ -64,6 +81,16 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   else if (o.actuation == "direct") opt.actuation = sim::ActuationPath::kDirect;
   else throw std::runtime_error("sim: --actuation '" + o.actuation + "': expected raptor or direct");
   opt.can_config_file = o.can_config_file;
+  if (o.can_writer == "on") opt.can_writer = true;
+  else if (o.can_writer == "off") opt.can_writer = false;
+  else throw std::runtime_error("sim: --can-writer '" + o.can_writer + "': expected on or off");
+  if (!o.candump_file.empty() && opt.actuation != sim::ActuationPath::kRaptor)
+    throw std::runtime_error("sim: --candump needs --actuation raptor (the direct path has no CAN traffic)");
+  if (!o.candump_file.empty()) {
+    const std::filesystem::path parent = std::filesystem::path(o.candump_file).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+  }
+  opt.candump_file = o.candump_file;
   opt.supervisor = control::LoadSupervisorOptions(o.supervisor_file.empty() ? control::DefaultSupervisorFile() : o.supervisor_file);
   if (!o.localization_loss.empty() && !control::ParseLocalizationLossPolicy(o.localization_loss, &opt.supervisor.localization_loss))
     throw std::runtime_error("sim: --localization-loss '" + o.localization_loss + "': expected controlled_stop or brake_hold_steering");
@@ -102,6 +129,18 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
   j["raptor_emergency_t_s"] = Num(s.raptor_emergency_t_s);
   j["raptor_emergency_reason"] = s.raptor_emergency_reason;
   j["final_raptor_sys_state"] = s.final_raptor_sys_state;
+  j["can_writer"] = s.actuation == "raptor" ? (s.can_writer ? "on" : "off") : "none";
+  j["can_writer_state"] = s.can_writer_state;
+  j["can_writer_stop_t_s"] = Num(s.can_writer_stop_t_s);
+  j["can_writer_fresh_cycles"] = s.can_writer_fresh_cycles;
+  j["can_writer_stop_cycles"] = s.can_writer_stop_cycles;
+  j["candump_file"] = o.candump_file;
+  j["candump_frames"] = s.candump_frames;
+  j["controller_latency_mode"] = s.controller_latency_mode;
+  j["controller_latency_fixed_s"] = setup.sim.controller_latency_s;
+  j["controller_latency_p50_s"] = s.controller_latency_p50_s;
+  j["controller_latency_p99_s"] = s.controller_latency_p99_s;
+  j["controller_latency_max_s"] = s.controller_latency_max_s;
   nlohmann::json laps = nlohmann::json::array();
   for (const sim::LapResult& l : s.laps) {
     nlohmann::json lj = MetricsJson(l.metrics);
@@ -149,7 +188,14 @@ int RunSimCommand(const SimCommandOptions& o, std::ostream& out) {
         << (e.detail.empty() ? "" : ": " + e.detail) << "\n";
   out << "  controller time p50 " << s.controller_time_p50_ms * 1e3 << " us, p99 " << s.controller_time_p99_ms * 1e3
       << " us; real-time factor " << std::setprecision(0) << s.real_time_factor << "x (wall)\n";
-  out << "  wrote " << summary_path << " and " << log_path << "\n";
+  if (s.controller_latency_max_s > 0.0)
+    out << std::setprecision(4) << "  controller latency (" << s.controller_latency_mode << ") p50 "
+        << s.controller_latency_p50_s << " s, p99 " << s.controller_latency_p99_s << " s\n";
+  if (!std::isnan(s.can_writer_stop_t_s))
+    out << std::setprecision(3) << "  CAN writer: commands stale, its controlled stop from t=" << s.can_writer_stop_t_s << " s\n";
+  out << "  wrote " << summary_path << " and " << log_path;
+  if (!o.candump_file.empty()) out << " and " << o.candump_file << " (" << s.candump_frames << " CAN frames)";
+  out << "\n";
   return (s.status == "ok" || s.status == "stopped") ? 0 : 2;
 }
 

@@ -33,6 +33,13 @@ struct SimCommandOptions {
   bool noise = true;               ///< false: all sensor noise off
   std::string actuation = "raptor";  ///< raptor (CAN frames through the Raptor emulator) | direct
   std::string can_config_file;     ///< "" = config/can/raptor_v14.yaml
+  /// Raptor path: "on" = the independent CAN writer sends the frames and runs its own controlled
+  /// stop when commands go stale (default); "off" = the control loop encodes them (the paper's car:
+  /// a stack freeze ends in the Raptor's emergency shutdown).
+  std::string can_writer = "on";
+  std::string candump_file;        ///< "" = none; else the run's CAN traffic in `candump -l` format
+  /// "" = the sim file's controller_latency_*; "measured"; or a fixed latency in seconds.
+  std::string controller_latency;
 };
 
 /// Runs the simulation, writes the files and prints a short report to `out`. Returns 0 when the

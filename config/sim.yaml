@@ -1,6 +1,14 @@
 # Simulator settings for chicane (sim::LoadSimConfig in sim/sim_config.cpp).
 # Every key carries its unit; loading rejects unknown, missing, non-finite and out-of-range keys.
 controller_rate_hz: 50.0           # the paper's control loop (50 Hz); commands are held in between
+# Controller compute time as latency: the command computed from the state at t reaches the
+# actuation at t + latency (commands keep their order).
+#   fixed:    controller_latency_s, deterministic (0 = none: the command goes out at t)
+#   measured: each control step's measured thread CPU time (supervisor + controller), rounded up
+#             to 1 ms; NOT deterministic (the same seed gives different runs). controller_latency_s
+#             is then unused. `chicane sim --controller-latency SECONDS|measured` overrides both.
+controller_latency_mode: fixed     # fixed | measured
+controller_latency_s: 0.0          # [s], domain [0, 1]
 
 integrator:
   type: arkode                     # arkode (ERKStep, default) | cvode (Adams, fixed point) | rk4 (fixed step)

@@ -1,6 +1,7 @@
 #include "sim/closed_loop.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -9,7 +10,10 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <time.h>
 
+#include "actuation/candump_log.h"
+#include "actuation/inprocess_bus.h"
 #include "actuation/raptor_config.h"
 #include "actuation/raptor_interface.h"
 #include "models/powertrain.h"
@@ -158,6 +162,14 @@ double Percentile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+/// CPU time of the calling thread [s] (CLOCK_THREAD_CPUTIME_ID): what the control step itself costs,
+/// without the time other processes take on a loaded machine.
+double ThreadCpuSeconds() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 bool Active(const Fault& f, double t) { return t + 1e-9 >= f.t_s && t < f.t_s + f.duration_s - 1e-9; }
 
 /// The command reaches the car. Today: straight into the plant in physical units. This is the seam
@@ -251,6 +263,16 @@ bool ClosedLoopOptions::IsValid(std::string* error) const {
   if (!(raptor_heartbeat_timeout_s > 0.0 && raptor_heartbeat_timeout_s <= 10.0))
     return fail("raptor_heartbeat_timeout_s: outside (0, 10]");
   if (!(raptor_pre_roll_s >= 1.0 && raptor_pre_roll_s <= 120.0)) return fail("raptor_pre_roll_s: outside [1, 120]");
+  if (actuation == ActuationPath::kRaptor && can_writer) {
+    std::string w;
+    if (!can_writer_options.IsValid(&w)) return fail("can_writer_options: " + w);
+    if (!(can_writer_options.command_timeout_s < raptor_heartbeat_timeout_s))
+      return fail("can_writer_options.command_timeout_s must be below raptor_heartbeat_timeout_s");
+    if (!(can_writer_options.stop_period_s >= 1e-3 && can_writer_options.stop_period_s <= 0.1))
+      return fail("can_writer_options.stop_period_s: outside [0.001, 0.1]");
+  }
+  if (!candump_file.empty() && actuation != ActuationPath::kRaptor)
+    return fail("candump_file: needs the Raptor actuation path (the direct path has no CAN traffic)");
   if (!(gnss_position_gain > 0.0 && gnss_position_gain <= 1.0) || !(gnss_heading_gain > 0.0 && gnss_heading_gain <= 1.0))
     return fail("gnss_*_gain: outside (0, 1]");
   std::string why;
@@ -350,6 +372,9 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   constexpr double kRaptorDt = 0.01;  // the emulator's step: its reports are due every 10 ms
   simcfg.plant.min_command_period_s =
       std::min(simcfg.plant.min_command_period_s, raptor_path ? kRaptorDt : control_dt);
+  // Measured latencies vary, so delayed commands can reach the direct path closer than one period.
+  if (simcfg.controller_latency_mode == ControllerLatencyMode::kMeasured)
+    simcfg.plant.min_command_period_s = std::min(simcfg.plant.min_command_period_s, kMeasuredLatencyGrid_s);
   Plant plant(pv, simcfg.plant);
   const auto steps = static_cast<std::size_t>(max_time / control_dt) + 16;
   TimedController controller(controller_in, steps);
@@ -397,10 +422,30 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     std::size_t pending = 0;  ///< command frames waiting for the emulator's next step
     RaceControlInput rc;
     RaptorEmulator::StepResult last;
-    RaptorPath(actuation::RaptorCanConfig c, const actuation::RaptorInterfaceOptions& io, const RaptorEmulatorOptions& eo)
+    // With the CAN writer: writer <-> in-process bus <-> emulator (the writer owns iface).
+    actuation::InProcessBus bus;
+    std::unique_ptr<actuation::CanTransport> writer_end, emulator_end;
+    std::unique_ptr<actuation::CanWriter> writer;
+    std::unique_ptr<actuation::CandumpWriter> candump;
+    double candump_offset_s = 0.0;
+    RaptorPath(actuation::RaptorCanConfig c, const actuation::RaptorInterfaceOptions& io, const RaptorEmulatorOptions& eo,
+               const actuation::CanWriterOptions* wo)
         : config(std::move(c)), iface(config, io), emulator(config, eo) {
-      cmd_frames.resize(iface.frames_per_cycle());
+      // With the writer, the bus may hold more than one cycle between two emulator steps (a
+      // fresh cycle and a stop cycle, or bunched delayed commands).
+      cmd_frames.resize((wo != nullptr ? 4 : 1) * iface.frames_per_cycle());
       rep_frames.resize(emulator.max_frames_per_step());
+      if (wo != nullptr) {
+        writer_end = bus.Connect();
+        emulator_end = bus.Connect();
+        writer = std::make_unique<actuation::CanWriter>(&iface, writer_end.get(), *wo);
+      }
+    }
+    void Log(const actuation::CanFrame& f) noexcept {
+      if (!candump) return;
+      actuation::CanFrame g = f;
+      g.t_s += candump_offset_s;
+      candump->Write(g);
     }
   };
   std::unique_ptr<RaptorPath> raptor;
@@ -413,7 +458,16 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     eo.emergency_brake_kPa = o.supervisor.emergency_brake_kPa;
     const std::string can_file =
         o.can_config_file.empty() ? models::SourceDir() + "/config/can/raptor_v14.yaml" : o.can_config_file;
-    raptor = std::make_unique<RaptorPath>(actuation::LoadRaptorCanConfig(can_file), io, eo);
+    actuation::CanWriterOptions wo = o.can_writer_options;
+    if (o.can_writer_stop_steering != ClosedLoopOptions::WriterStopSteering::kHoldSteering) {
+      wo.stop_curvature_track_m = setup.controller_vehicle.track_width_m;
+      wo.stop_curvature_wheelbase_m = setup.controller_vehicle.wheelbase_m();
+    }
+    raptor = std::make_unique<RaptorPath>(actuation::LoadRaptorCanConfig(can_file), io, eo, o.can_writer ? &wo : nullptr);
+    if (!o.candump_file.empty()) {
+      raptor->candump = std::make_unique<actuation::CandumpWriter>(o.candump_file, "can0");
+      raptor->candump_offset_s = o.raptor_pre_roll_s;
+    }
   }
   auto plant_feedback = [&](const PlantStepResult& r, const SensorSamples& s) {
     RaptorPlantFeedback f;
@@ -432,15 +486,29 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     return f;
   };
   // One emulator step at t with the pending command frames; reports go back to the interface.
+  // With the writer, the frames come off the bus and the reports go back on it.
   auto raptor_step = [&](double t, const RaptorPlantFeedback& fb) {
     RaptorPath& rp = *raptor;
+    if (rp.writer) {
+      rp.pending = 0;
+      actuation::CanFrame f;
+      while (rp.pending < rp.cmd_frames.size() && rp.emulator_end->Receive(&f, 0.0) == actuation::TransportStatus::kOk)
+        rp.cmd_frames[rp.pending++] = f;
+    }
+    for (std::size_t i = 0; i < rp.pending; ++i) rp.Log(rp.cmd_frames[i]);
     rp.emulator.SetRaceControl(rp.rc);
     rp.last = rp.emulator.Step(t, std::span<const actuation::CanFrame>(rp.cmd_frames.data(), rp.pending), fb,
                                std::span<actuation::CanFrame>(rp.rep_frames.data(), rp.rep_frames.size()));
     rp.pending = 0;
-    for (std::size_t i = 0; i < rp.last.frames; ++i) rp.iface.OnFrame(rp.rep_frames[i]);
+    for (std::size_t i = 0; i < rp.last.frames; ++i) {
+      rp.Log(rp.rep_frames[i]);
+      if (rp.writer) rp.emulator_end->Send(rp.rep_frames[i]);
+      else rp.iface.OnFrame(rp.rep_frames[i]);
+    }
   };
-  auto raptor_send = [&](double t, const control::Command& c) {
+  // The command leaves the computer at t: to the writer (which wakes on it, as its thread does on
+  // the car), or encoded by the control loop itself (the paper's car).
+  auto raptor_send = [&](double t, const control::Command& c, bool shutdown_request) {
     RaptorPath& rp = *raptor;
     actuation::RaptorCommand rc;
     rc.steering_road_wheel_rad = c.steer_rad;
@@ -448,6 +516,12 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     rc.brake_front_kPa = c.brake_front_kPa;
     rc.brake_rear_kPa = c.brake_rear_kPa;
     rc.gear = c.gear;
+    if (rp.writer) {
+      rp.writer->Submit(rc, shutdown_request);
+      rp.writer->Poll(t);
+      return;
+    }
+    rp.iface.SetOperatorShutdownRequest(shutdown_request);
     rp.iface.SetCommand(rc);
     rp.pending = rp.iface.EncodeCycle(t, std::span<actuation::CanFrame>(rp.cmd_frames.data(), rp.cmd_frames.size())).frames;
   };
@@ -478,7 +552,8 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       if (ct == actuation::CtState::kCaution) rp.rc.track_flag = fl.track_green;
       const bool driving = ct == actuation::CtState::kNominalRace && rp.emulator.sys_state() == actuation::SysState::kDriving;
       hold.throttle_pct = driving ? x0[models::kThrottle] : 0.0;
-      if (k % 2 == 0) raptor_send(t, hold);
+      if (k % 2 == 0) raptor_send(t, hold, false);
+      else if (rp.writer) rp.writer->Poll(t);
       raptor_step(t, fb);
     }
     if (rp.iface.ct_state() != actuation::CtState::kNominalRace || rp.emulator.sys_state() != actuation::SysState::kDriving)
@@ -524,6 +599,59 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   double min_margin = kInf;
   std::string end_status, end_message;
 
+  // Controller latency: commands wait in a FIFO until t + latency (a command never overtakes an
+  // earlier one). Allocated here, used without allocation.
+  struct DelayedCommand {
+    double release_t_s;
+    control::Command cmd;
+    bool shutdown_request;
+  };
+  const bool latency_measured = simcfg.controller_latency_mode == ControllerLatencyMode::kMeasured;
+  const double latency_fixed_s = latency_measured ? 0.0 : simcfg.controller_latency_s;
+  const bool latency_on = latency_measured || latency_fixed_s > 0.0;
+  constexpr std::size_t kDelayCapacity = 256;
+  std::vector<DelayedCommand> delay_queue(latency_on ? kDelayCapacity : 0);
+  std::size_t delay_head = 0, delay_count = 0;
+  double last_release_t = -kInf;
+  std::vector<double> latencies_s;
+  latencies_s.reserve(steps);
+  const bool with_writer = raptor && raptor->writer;
+  // The stop plan handed to the writer: the raceline's curvature every kPlanSpacing_m ahead of the
+  // stack's own projection on it (the planner's s).
+  constexpr double kPlanSpacing_m = 5.0;
+  constexpr int kPlanPoints = 64;
+  std::array<double, kPlanPoints> plan{};
+  const bool send_plan = with_writer && o.can_writer_stop_steering == ClosedLoopOptions::WriterStopSteering::kPlan;
+  auto raceline_kappa_at = [&](double s_m) {
+    double u = std::fmod(s_m, length);
+    if (u < 0.0) u += length;
+    auto it = std::upper_bound(global.begin(), global.end(), u,
+                               [](double v, const planning::PathPoint& p) { return v < p.s_m; });
+    const std::size_t n = global.size();
+    const std::size_t j = it == global.begin() ? 0 : static_cast<std::size_t>(it - global.begin()) - 1;
+    const planning::PathPoint& a = global[j];
+    const planning::PathPoint& b = global[(j + 1) % n];
+    const double ds = j + 1 < n ? b.s_m - a.s_m : length - a.s_m;
+    const double f = ds > 0.0 ? std::clamp((u - a.s_m) / ds, 0.0, 1.0) : 0.0;
+    return (1.0 - f) * a.kappa_radpm + f * b.kappa_radpm;
+  };
+  if (latency_on && !latency_measured) {
+    // The stream continues across t = 0: the commands the stack computed during the last latency
+    // before the start (the pre-roll's hold command) are still on their way and arrive at
+    // latency - k * period >= 0. Without them the stream would have a gap of one latency, which
+    // the CAN writer (rightly) takes for a frozen stack.
+    control::Command hold;
+    hold.steer_rad = x0[models::kSteer];
+    hold.throttle_pct = x0[models::kThrottle];
+    hold.gear = gear0;
+    const auto dt_ns = static_cast<std::int64_t>(std::llround(control_dt * 1e9));
+    const auto l_ns = static_cast<std::int64_t>(std::llround(latency_fixed_s * 1e9));
+    for (std::int64_t k = l_ns / dt_ns; k >= 1 && delay_count < delay_queue.size(); --k) {
+      last_release_t = static_cast<double>(l_ns - k * dt_ns) * 1e-9;
+      delay_queue[delay_count++] = {last_release_t, hold, false};
+    }
+  }
+
   auto fault_active = [&](FaultKind k, double t) {
     for (const Fault& f : o.faults)
       if (f.kind == k && Active(f, t)) return true;
@@ -565,6 +693,20 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     if (dr.Propagate(odo, &est)) {
       est.dead_reckoned = !(t - last_fix_t <= o.supervisor.localization_timeout_s);
     }
+  };
+
+  // The command reaches the actuation at t: CAN path or straight into the plant.
+  auto deliver = [&](double t, const control::Command& c, bool shutdown_request) {
+    if (raptor) {
+      raptor_send(t, c, shutdown_request);
+      return true;
+    }
+    const PlantStatus ps = ApplyCommand(c, &plant);
+    if (!ps.ok() && ps.code != PlantCode::kCommandBufferFull) {
+      plant_status = ps;
+      return false;
+    }
+    return true;
   };
 
   Scheduler sched;
@@ -647,22 +789,70 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
       in.joystick.brake_kPa = o.override_brake_kPa;
     }
     if (raptor) {
-      const actuation::ExecutionStatus es = raptor->iface.execution_check().status;
+      const actuation::ExecutionStatus es = with_writer ? raptor->writer->LatestExecutionCheck().status
+                                                        : raptor->iface.execution_check().status;
       in.actuator_emergency = es == actuation::ExecutionStatus::kRaptorEmergency;
     }
+    const double cpu0 = latency_measured ? ThreadCpuSeconds() : 0.0;
     sup_out = supervisor.Step(in, est, live_path, &controller, &cmd);
-    if (raptor) {
-      raptor->iface.SetOperatorShutdownRequest(supervisor.state() == control::SupervisorState::kControlledShutdown);
-      raptor_send(t, cmd);
-      return true;
+    if (send_plan && live_path.size > 0) {
+      for (int k = 0; k < kPlanPoints; ++k) plan[static_cast<std::size_t>(k)] = raceline_kappa_at(live_path.s_m + k * kPlanSpacing_m);
+      raptor->writer->SetStopCurvatureProfile(plan.data(), kPlanPoints, kPlanSpacing_m);
     }
-    const PlantStatus ps = ApplyCommand(cmd, &plant);
-    if (!ps.ok() && ps.code != PlantCode::kCommandBufferFull) {
-      plant_status = ps;
-      return false;
+    const bool shutdown_request = supervisor.state() == control::SupervisorState::kControlledShutdown;
+    if (!latency_on) {
+      if (latencies_s.size() < latencies_s.capacity()) latencies_s.push_back(0.0);
+      return deliver(t, cmd, shutdown_request);
     }
+    double latency = latency_fixed_s;
+    if (latency_measured) {
+      const double cpu = std::max(ThreadCpuSeconds() - cpu0, 0.0);
+      latency = std::max(1.0, std::ceil(cpu / kMeasuredLatencyGrid_s - 1e-9)) * kMeasuredLatencyGrid_s;
+    }
+    if (latencies_s.size() < latencies_s.capacity()) latencies_s.push_back(latency);
+    if (delay_count == delay_queue.size()) {  // full (latency of many periods): the oldest goes now
+      const DelayedCommand& d = delay_queue[delay_head];
+      if (!deliver(t, d.cmd, d.shutdown_request)) return false;
+      delay_head = (delay_head + 1) % delay_queue.size();
+      --delay_count;
+    }
+    last_release_t = std::max(t + latency, last_release_t);
+    delay_queue[(delay_head + delay_count) % delay_queue.size()] = {last_release_t, cmd, shutdown_request};
+    ++delay_count;
     return true;
   });
+
+  if (latency_on) {
+    // Releases the delayed commands: on the control grid shifted by the fixed latency, or on the
+    // 1 ms grid of measured latencies.
+    double period = kMeasuredLatencyGrid_s, phase = 0.0;
+    if (!latency_measured) {
+      const auto dt_ns = static_cast<std::int64_t>(std::llround(control_dt * 1e9));
+      const auto l_ns = static_cast<std::int64_t>(std::llround(latency_fixed_s * 1e9));
+      period = control_dt;
+      phase = static_cast<double>(l_ns % dt_ns) * 1e-9;
+    }
+    sched.Add("controller_latency", period, [&](double t) {
+      while (delay_count > 0 && delay_queue[delay_head].release_t_s <= t + 1e-9) {
+        const DelayedCommand& d = delay_queue[delay_head];
+        if (!deliver(t, d.cmd, d.shutdown_request)) return false;
+        delay_head = (delay_head + 1) % delay_queue.size();
+        --delay_count;
+      }
+      return true;
+    }, phase);
+  }
+
+  if (with_writer) {
+    // The writer's own loop at its own rate (the car's writer thread wakes at least this often).
+    sched.Add("can_writer", o.can_writer_options.stop_period_s, [&](double t) {
+      actuation::CanWriter& w = *raptor->writer;
+      w.Poll(t);
+      if (w.state() == actuation::WriterState::kControlledStop && std::isnan(sum.can_writer_stop_t_s))
+        sum.can_writer_stop_t_s = w.stop_started_s();
+      return true;
+    });
+  }
 
   if (raptor) {
     sched.Add("raptor", kRaptorDt, [&](double t) {
@@ -747,12 +937,15 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
 
     const control::SupervisorState st = supervisor.state();
     const bool nominal = st == control::SupervisorState::kNominal || st == control::SupervisorState::kCaution;
-    if (nominal && sup_out.controller_ran && t > 0.0) {
+    // The writer's own controlled stop (latched): the stack's commands no longer reach the car.
+    const bool writer_stop = with_writer && raptor->writer->state() == actuation::WriterState::kControlledStop;
+    if (nominal && sup_out.controller_ran && t > 0.0 && !writer_stop) {
       overall.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
       lap_acc.Add(h.lateral, heading_err, speed_err, vx, y.specific_force_y_mps2);
     }
     // Stops: distance from the first stop event to rest.
-    if ((!nominal || sup_out.joystick_override || (raptor && raptor->last.emergency)) && std::isnan(first_stop_s)) {
+    if ((!nominal || sup_out.joystick_override || (raptor && raptor->last.emergency) || writer_stop) &&
+        std::isnan(first_stop_s)) {
       first_stop_s = t;
       stop_x = px;
       stop_y = py;
@@ -763,7 +956,7 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     prev_y = py;
     const bool at_rest = std::abs(vx) < 0.1;
     const bool raptor_stopped = raptor && raptor->emulator.sys_state() == actuation::SysState::kEmergencyShutdown;
-    if ((!nominal || sup_out.joystick_override || raptor_stopped) && at_rest) {
+    if ((!nominal || sup_out.joystick_override || raptor_stopped || writer_stop) && at_rest) {
       if (stopped_since < 0.0) {
         stopped_since = t;
         sum.stop_distance_m = path_len_since_stop;
@@ -854,6 +1047,26 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
     sum.safety_events.push_back({e.t_s, control::ToString(e.kind), control::ToString(e.action), control::ToString(e.from),
                                  control::ToString(e.to), e.detail != nullptr ? e.detail : ""});
   }
+  sum.can_writer = with_writer;
+  if (with_writer) {
+    const actuation::CanWriterCounters wc = raptor->writer->counters();
+    sum.can_writer_state = actuation::ToString(raptor->writer->state());
+    sum.can_writer_fresh_cycles = wc.fresh_cycles;
+    sum.can_writer_stop_cycles = wc.stop_cycles;
+  }
+  if (raptor && raptor->candump) {
+    raptor->candump->Flush();
+    sum.candump_frames = raptor->candump->written();
+    if (raptor->candump->failed() > 0)
+      throw std::runtime_error(o.candump_file + ": " + std::to_string(raptor->candump->failed()) + " CAN frames not written");
+  }
+  sum.controller_latency_mode = ToString(simcfg.controller_latency_mode);
+  sum.controller_latency_samples = static_cast<std::int64_t>(latencies_s.size());
+  if (!latencies_s.empty()) {
+    sum.controller_latency_p50_s = Percentile(latencies_s, 0.5);
+    sum.controller_latency_p99_s = Percentile(latencies_s, 0.99);
+    sum.controller_latency_max_s = *std::max_element(latencies_s.begin(), latencies_s.end());
+  }
   std::vector<double>& times = controller.times_ms();
   sum.controller_steps = static_cast<std::int64_t>(times.size());
   if (!times.empty()) {
@@ -867,6 +1080,9 @@ ClosedLoopSummary RunClosedLoop(const ClosedLoopSetup& setup, control::Controlle
   } else if (done) {
     sum.status = end_status;
     if (end_status == "ok") sum.message = std::to_string(o.laps) + " laps completed";
+    else if (end_status == "stopped" && !std::isnan(sum.can_writer_stop_t_s))
+      sum.message = "stopped by the CAN writer's controlled stop (commands stale; stop from t = " +
+                    std::to_string(sum.can_writer_stop_t_s) + " s) inside the track";
     else if (end_status == "stopped")
       sum.message = "stopped (" + sum.final_state + (sup_out.joystick_override ? ", joystick override" : "") + ") inside the track";
     else sum.message = "left the track at t = " + std::to_string(sum.left_track_t_s) + " s";

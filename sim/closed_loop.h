@@ -22,6 +22,25 @@
 // driving with race control's flags red -> orange -> yellow -> green. kDirect puts the command
 // straight into sim::Plant::SetCommand.
 //
+// The CAN writer (Raptor path, can_writer = true, default): as on the car, the control loop does
+// not encode frames itself; it Submit()s each command to an actuation::CanWriter, which owns the
+// RaptorInterface and talks to the emulator over an actuation::InProcessBus (both directions). The
+// writer is the same code as on the car, driven in simulated time: the scheduler runs its Poll at
+// its own rate (1 / can_writer.stop_period_s, 100 Hz) and once right after each Submit (the car's
+// writer thread wakes on Submit), so with fresh commands the frames leave at the same instants as
+// without it. When fresh commands stop (stack-freeze), the writer's own timeout starts its
+// controlled stop (throttle 0, steering held, brake ramped to its stop pressure, operator shutdown
+// request) with live counters, before the emulator's watchdog would fire. can_writer = false is
+// the paper's car: the control loop encodes the frames, a freeze stops the counters, and the
+// Raptor's watchdog does its emergency shutdown.
+//
+// Controller latency (SimConfig::controller_latency_*): the command computed at t goes out at
+// t + latency (fixed, or the measured CPU time of the control step); 0 = at t, exactly as before.
+//
+// CAN log (candump_file): every frame on the simulated bus, both directions (commands as the
+// emulator receives them, reports as it sends them), in the `candump -l` format on interface
+// can0. Timestamps are simulated time + raptor_pre_roll_s, so the start-up pre-roll begins at 0.
+//
 // Metrics use the true state against the raceline (projection on its polyline): cross-track error
 // (left positive), heading error, speed error (the speed reference the controller was given minus
 // the true forward speed). Overall metrics cover the samples while the supervisor is nominal or in
@@ -34,6 +53,7 @@
 #include <string>
 #include <vector>
 
+#include "actuation/can_writer.h"
 #include "control/controller.h"
 #include "control/supervisor.h"
 #include "estimation/dead_reckoning.h"
@@ -111,6 +131,30 @@ struct ClosedLoopOptions {
   double raptor_heartbeat_timeout_s = 0.25;
   /// Start-up pre-roll before t = 0 (plant frozen) [s]; must cover the Raptor's sequence (~5 s).
   double raptor_pre_roll_s = 15.0;
+  /// Raptor path: the independent CAN writer between the control loop and the bus (the cure for
+  /// the paper's crash). false = the control loop encodes the frames itself (the paper's car).
+  bool can_writer = true;
+  /// The writer's options: command_timeout_s (0.05) must stay below raptor_heartbeat_timeout_s;
+  /// stop_period_s (0.01) is also the period of its Poll in the scheduler. Here the stop brakes
+  /// to 1000 kPa (at 1000 kPa/s; the writer's own default is 600): with the curvature-following
+  /// steering below it does not spin at 56 m/s in the IMS turns, and it stops in ~165 m instead of
+  /// ~230 m (docs/notes/issue-7.md).
+  actuation::CanWriterOptions can_writer_options = [] {
+    actuation::CanWriterOptions w;
+    w.stop_brake_kPa = 1000.0;
+    return w;
+  }();
+  /// How the writer steers its controlled stop (can_writer_options.stop_curvature_* are then
+  /// filled from the stack's vehicle file: track width, wheelbase):
+  ///  kPlan (default): with each command the control loop hands the writer the raceline's
+  ///    curvature over the next 320 m from its own position estimate; the stop follows it with
+  ///    yaw-rate feedback from the wheel speeds;
+  ///  kHoldCurvature: the curvature the car had when the stop started;
+  ///  kHoldSteering: the steering angle held (the CanWriter's own default; tightens the line).
+  enum class WriterStopSteering : std::uint8_t { kPlan, kHoldCurvature, kHoldSteering };
+  WriterStopSteering can_writer_stop_steering = WriterStopSteering::kPlan;
+  /// Raptor path: write every CAN frame of the run here (`candump -l` format); "" = none.
+  std::string candump_file;
   planning::OnlinePlannerOptions planner;
   control::SupervisorOptions supervisor;
   estimation::DeadReckoningOptions dead_reckoning;
@@ -186,6 +230,18 @@ struct ClosedLoopSummary {
   double stop_distance_m = std::numeric_limits<double>::quiet_NaN();  ///< from the first stop event to rest
   double controller_time_p50_ms = 0.0, controller_time_p99_ms = 0.0, controller_time_max_ms = 0.0;
   std::int64_t controller_steps = 0;
+  /// The CAN writer (Raptor path): on or off, its final state, when its controlled stop started
+  /// (NaN: never), cycles it sent for fresh commands and for its own stop.
+  bool can_writer = false;
+  std::string can_writer_state;
+  double can_writer_stop_t_s = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t can_writer_fresh_cycles = 0, can_writer_stop_cycles = 0;
+  /// Frames written to the candump log (0: none asked for).
+  std::uint64_t candump_frames = 0;
+  /// Applied controller latency: mode, percentiles and maximum over the control steps [s].
+  std::string controller_latency_mode;
+  double controller_latency_p50_s = 0.0, controller_latency_p99_s = 0.0, controller_latency_max_s = 0.0;
+  std::int64_t controller_latency_samples = 0;
   double sim_time_s = 0.0, wall_time_s = 0.0, real_time_factor = 0.0;  ///< factor: sim / wall
   double cpu_time_s = 0.0;  ///< process CPU time of the run (the wall time counts other processes' load)
   std::uint64_t seed = 0;

@@ -12,9 +12,26 @@ namespace chicane::sim {
 
 using common::YamlSection;
 
+const char* ToString(ControllerLatencyMode m) { return m == ControllerLatencyMode::kMeasured ? "measured" : "fixed"; }
+
+bool ParseControllerLatencyMode(const std::string& text, ControllerLatencyMode* out) {
+  if (text == "fixed") *out = ControllerLatencyMode::kFixed;
+  else if (text == "measured") *out = ControllerLatencyMode::kMeasured;
+  else return false;
+  return true;
+}
+
 bool SimConfig::IsValid(std::string* error) const {
   if (!(std::isfinite(controller_rate_hz) && controller_rate_hz >= 1.0 && controller_rate_hz <= 1000.0)) {
     if (error) *error = "controller_rate_hz: outside [1, 1000]";
+    return false;
+  }
+  if (!(std::isfinite(controller_latency_s) && controller_latency_s >= 0.0 && controller_latency_s <= 1.0)) {
+    if (error) *error = "controller_latency_s: outside [0, 1]";
+    return false;
+  }
+  if (controller_latency_mode != ControllerLatencyMode::kFixed && controller_latency_mode != ControllerLatencyMode::kMeasured) {
+    if (error) *error = "controller_latency_mode: not fixed or measured";
     return false;
   }
   std::string e;
@@ -29,8 +46,13 @@ SimConfig LoadSimConfigFromString(const std::string& yaml_text, const std::strin
   const YAML::Node root = common::LoadYamlText(yaml_text, origin);
   SimConfig c;
   c.source_file = origin;
-  YamlSection top(origin, root, "", {"controller_rate_hz", "integrator", "dead_time", "sensors"});
+  YamlSection top(origin, root, "",
+                  {"controller_rate_hz", "controller_latency_mode", "controller_latency_s", "integrator", "dead_time", "sensors"});
   c.controller_rate_hz = top.Number("controller_rate_hz", 1.0, 1000.0);
+  const std::string latency_mode = top.String("controller_latency_mode");
+  if (!ParseControllerLatencyMode(latency_mode, &c.controller_latency_mode))
+    top.Fail("controller_latency_mode", "'" + latency_mode + "' is not one of fixed, measured");
+  c.controller_latency_s = top.Number("controller_latency_s", 0.0, 1.0);
   PlantOptions& p = c.plant;
   p.min_command_period_s = 1.0 / c.controller_rate_hz;
 

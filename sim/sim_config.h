@@ -2,16 +2,40 @@
 // The simulator's configuration file (config/sim.yaml): controller rate, integrator, dead times,
 // sensor rates and noise. Units are in the keys; see the file for each value's source.
 
+#include <cstdint>
 #include <string>
 
 #include "sim/plant.h"
 
 namespace chicane::sim {
 
+/// How the closed loop applies the controller's compute time (config/sim.yaml controller_latency_*).
+enum class ControllerLatencyMode : std::uint8_t {
+  /// A fixed delay controller_latency_s from the state a command was computed from to the command
+  /// reaching the actuation (deterministic). 0 = the command goes out in the same instant.
+  kFixed,
+  /// The measured thread CPU time of each control step (supervisor and controller), rounded up to
+  /// kMeasuredLatencyGrid_s. NOT deterministic: the same seed gives different runs.
+  kMeasured,
+};
+const char* ToString(ControllerLatencyMode m);
+/// "fixed" | "measured".
+bool ParseControllerLatencyMode(const std::string& text, ControllerLatencyMode* out);
+
+/// Grid the measured latencies are rounded up to [s]: the closed loop releases delayed commands
+/// on it (a 1 kHz task, present only in measured mode).
+inline constexpr double kMeasuredLatencyGrid_s = 0.001;
+
 struct SimConfig {
   /// Rate of the control loop whose commands the plant holds [Hz]. Domain [1, 1000]. The
   /// plant's min_command_period_s is 1 / controller_rate_hz.
   double controller_rate_hz = 50.0;
+  /// Controller compute time applied as latency: the command computed from the state at t reaches
+  /// the actuation (CAN writer, Raptor interface or plant) at t + latency. Commands keep their
+  /// order (a command never overtakes an earlier one). Default: fixed 0 (no latency).
+  ControllerLatencyMode controller_latency_mode = ControllerLatencyMode::kFixed;
+  /// The fixed latency [s] (mode kFixed). Domain [0, 1].
+  double controller_latency_s = 0.0;
   PlantOptions plant;
   std::string source_file;  ///< where it was loaded from
 

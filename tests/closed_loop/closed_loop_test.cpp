@@ -247,12 +247,13 @@ namespace chicane::sim {
 namespace {
 
 ClosedLoopSummary RunWith(ActuationPath path, const std::vector<std::string>& faults, double max_time,
-                          std::vector<LogRow>* log) {
+                          std::vector<LogRow>* log, bool can_writer = true) {
   static const ClosedLoopSetup setup = LoadClosedLoopSetup({});
   ClosedLoopOptions o;
   o.v_max_mps = 56.0;
   o.max_time_s = max_time;
   o.actuation = path;
+  o.can_writer = can_writer;
   for (const std::string& f : faults) {
     Fault fault;
     std::string why;
@@ -285,7 +286,8 @@ TEST(ClosedLoopRaptor, StackFreezeIsThePapersCrash) {
   // the emulator's 0.25 s watchdog fires at the first 10 ms step after 8.23 s, and the Raptor's
   // emergency shutdown (throttle 0, 1800 kPa, steering held) follows.
   std::vector<LogRow> log;
-  const ClosedLoopSummary s = RunWith(ActuationPath::kRaptor, {"stack-freeze@8"}, 30.0, &log);
+  // Without the CAN writer (the paper's car; with it: tests/sim_raptor/closed_loop_can_test.cpp).
+  const ClosedLoopSummary s = RunWith(ActuationPath::kRaptor, {"stack-freeze@8"}, 30.0, &log, false);
   EXPECT_NEAR(s.raptor_emergency_t_s, 8.24, 0.011);
   EXPECT_NE(s.raptor_emergency_reason.find("ct_report"), std::string::npos) << s.raptor_emergency_reason;
   EXPECT_EQ(s.final_raptor_sys_state, "16");

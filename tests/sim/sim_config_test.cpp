@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -72,6 +73,37 @@ TEST(SimConfigTest, ErrorsNameFileLineAndKey) {
   e = ErrorOf(Replace(text, "seed: 1 ", "seed: 1.5 "));
   EXPECT_NE(e.find("sensors.seed"), std::string::npos) << e;
   EXPECT_THROW(LoadSimConfig("/nonexistent/sim.yaml"), std::runtime_error);
+}
+
+TEST(SimConfigTest, ControllerLatencyDefaultsToNoneAndIsValidated) {
+  const SimConfig c = LoadSimConfig(DefaultSimConfigFile());
+  EXPECT_EQ(c.controller_latency_mode, ControllerLatencyMode::kFixed);
+  EXPECT_DOUBLE_EQ(c.controller_latency_s, 0.0);
+  const SimConfig d;  // the struct's defaults are the file's
+  EXPECT_EQ(d.controller_latency_mode, c.controller_latency_mode);
+  EXPECT_DOUBLE_EQ(d.controller_latency_s, c.controller_latency_s);
+  const std::string text = DefaultText();
+  const SimConfig m = LoadSimConfigFromString(Replace(text, "controller_latency_mode: fixed", "controller_latency_mode: measured"), "t.yaml");
+  EXPECT_EQ(m.controller_latency_mode, ControllerLatencyMode::kMeasured);
+  const SimConfig f = LoadSimConfigFromString(Replace(text, "controller_latency_s: 0.0", "controller_latency_s: 0.06"), "t.yaml");
+  EXPECT_DOUBLE_EQ(f.controller_latency_s, 0.06);
+  std::string e = ErrorOf(Replace(text, "controller_latency_mode: fixed", "controller_latency_mode: sometimes"));
+  EXPECT_NE(e.find("controller_latency_mode"), std::string::npos) << e;
+  EXPECT_NE(e.find("fixed, measured"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "controller_latency_s: 0.0", "controller_latency_s: -0.01"));
+  EXPECT_NE(e.find("controller_latency_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside [0, 1]"), std::string::npos) << e;
+  e = ErrorOf(Replace(text, "controller_latency_s: 0.0", ""));
+  EXPECT_NE(e.find("controller_latency_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing"), std::string::npos) << e;
+  SimConfig bad;
+  bad.controller_latency_s = std::nan("");
+  EXPECT_FALSE(bad.IsValid(&e));
+  EXPECT_NE(e.find("controller_latency_s"), std::string::npos) << e;
+  ControllerLatencyMode mode{};
+  EXPECT_TRUE(ParseControllerLatencyMode("measured", &mode));
+  EXPECT_EQ(std::string(ToString(mode)), "measured");
+  EXPECT_FALSE(ParseControllerLatencyMode("Measured", &mode));
 }
 
 }  // namespace

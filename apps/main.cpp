@@ -150,7 +150,9 @@ int main(int argc, char** argv) {
   abc->add_option("--first-seed", ab_opts.first_seed, "First seed; seeds are first .. first+K-1")->capture_default_str();
   abc->add_option("--v-max", ab_opts.v_max_mps, "Speed cap on the raceline [m/s]");
   abc->add_option("--vehicle", ab_opts.vehicle_file, "Vehicle file the stack uses (default config/av24.yaml)");
-  abc->add_option("--plant-vehicle", ab_opts.plant_vehicle_file, "Vehicle file of the simulated car (default: --vehicle)");
+  abc->add_option("--a-vehicle", ab_opts.vehicle_file_a, "Vehicle file side A's stack uses (default: --vehicle)");
+  abc->add_option("--b-vehicle", ab_opts.vehicle_file_b, "Vehicle file side B's stack uses (default: --vehicle)");
+  abc->add_option("--plant-vehicle", ab_opts.plant_vehicle_file, "Vehicle file of the simulated car (default: each side's stack vehicle)");
   abc->add_option("--sim-config", ab_opts.sim_file, "Simulator file (default config/sim.yaml)");
   abc->add_option("--supervisor", ab_opts.supervisor_file, "Supervisor file (default config/supervisor.yaml)");
   abc->add_option("--max-time", ab_opts.max_time_s, "Simulated time limit per run [s]");

@@ -17,7 +17,9 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
+#include <utility>
 
 extern char** environ;
 
@@ -33,8 +35,9 @@ std::string FormatDouble(double v) {
   return s.str();
 }
 
-std::vector<std::string> SimArgs(const AbOptions& o, const std::string& controller, std::int64_t seed,
+std::vector<std::string> SimArgs(const AbOptions& o, const std::string& side, std::int64_t seed,
                                  const std::string& dir) {
+  const std::string& controller = side == "a" ? o.controller_a : o.controller_b;
   std::vector<std::string> a = {"sim", "--controller", controller, "--seed", std::to_string(seed),
                                 "--laps", std::to_string(o.laps), "--out", dir};
   auto add = [&a](const char* flag, const std::string& v) {
@@ -45,7 +48,7 @@ std::vector<std::string> SimArgs(const AbOptions& o, const std::string& controll
   };
   add("--track", o.track_file);
   add("--raceline", o.raceline_file);
-  add("--vehicle", o.vehicle_file);
+  add("--vehicle", o.VehicleFile(side));
   add("--plant-vehicle", o.plant_vehicle_file);
   add("--sim-config", o.sim_file);
   add("--supervisor", o.supervisor_file);
@@ -123,6 +126,11 @@ nlohmann::json NumVector(const std::vector<double>& v) {
 
 }  // namespace
 
+const std::string& AbOptions::VehicleFile(const std::string& side) const {
+  const std::string& own = side == "a" ? vehicle_file_a : vehicle_file_b;
+  return own.empty() ? vehicle_file : own;
+}
+
 bool AbOptions::IsValid(std::string* why) const {
   auto fail = [why](const std::string& m) {
     if (why != nullptr) *why = m;
@@ -139,6 +147,17 @@ bool AbOptions::IsValid(std::string* why) const {
   if (!(log_rate_hz >= 0.0)) return fail("--log-rate-hz must be >= 0");
   if (!(confidence > 0.0 && confidence < 1.0)) return fail("confidence must be in (0, 1)");
   if (executable.empty()) return fail("executable is empty");
+  const std::pair<const char*, const std::string*> files[] = {
+      {"--track", &track_file},         {"--raceline", &raceline_file},
+      {"--vehicle", &vehicle_file},     {"--a-vehicle", &vehicle_file_a},
+      {"--b-vehicle", &vehicle_file_b}, {"--plant-vehicle", &plant_vehicle_file},
+      {"--sim-config", &sim_file},      {"--supervisor", &supervisor_file}};
+  for (const auto& [flag, path] : files) {
+    if (path->empty()) continue;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*path, ec))
+      return fail(std::string(flag) + " " + *path + ": no such file");
+  }
   return true;
 }
 
@@ -196,7 +215,7 @@ AbResult RunAb(const AbOptions& o, std::ostream* progress) {
       r.side = side;
       r.seed = seed;
       r.dir = o.out_dir + "/" + side + "/seed_" + std::to_string(seed);
-      r.argv = SimArgs(o, r.side == "a" ? o.controller_a : o.controller_b, seed, r.dir);
+      r.argv = SimArgs(o, r.side, seed, r.dir);
       res.runs.push_back(std::move(r));
     }
   }
@@ -279,12 +298,18 @@ nlohmann::json AbResultJson(const AbOptions& o, const AbResult& r) {
   nlohmann::json j;
   j["status"] = r.status;
   j["message"] = r.message;
-  auto side_info = [&r](const std::string& side, const std::string& controller) {
-    nlohmann::json s = {{"controller", controller}};
+  // Each side's controller and vehicle files: as given (`vehicle_file` "" = sim's default), and
+  // as the runs resolved them (from the first completed run's summary).
+  auto side_info = [&r, &o](const std::string& side, const std::string& controller) {
+    nlohmann::json s = {{"controller", controller},
+                        {"vehicle_file", o.VehicleFile(side)},
+                        {"plant_vehicle_file", o.plant_vehicle_file}};
     for (const AbRun& run : r.runs)
       if (run.side == side && run.completed) {
         s["controller_name"] = run.summary.value("controller", std::string());
         s["controller_file"] = run.summary.value("controller_file", std::string());
+        s["vehicle_file_used"] = run.summary.value("vehicle_file", std::string());
+        s["plant_vehicle_file_used"] = run.summary.value("plant_vehicle_file", std::string());
         break;
       }
     return s;
@@ -296,6 +321,8 @@ nlohmann::json AbResultJson(const AbOptions& o, const AbResult& r) {
   j["conditions"] = {{"track_file", o.track_file},
                      {"raceline_file", o.raceline_file},
                      {"vehicle_file", o.vehicle_file},
+                     {"vehicle_file_a", o.vehicle_file_a},
+                     {"vehicle_file_b", o.vehicle_file_b},
                      {"plant_vehicle_file", o.plant_vehicle_file},
                      {"sim_file", o.sim_file},
                      {"supervisor_file", o.supervisor_file},
@@ -354,6 +381,12 @@ void PrintAbTable(const AbOptions& o, const AbResult& r, std::ostream& out) {
   const int pct = static_cast<int>(std::lround(o.confidence * 100.0));
   out << "chicane ab: A = " << o.controller_a << ", B = " << o.controller_b << ", " << r.seeds.size()
       << " seeds: " << r.status << " (" << r.message << ")\n";
+  if (o.VehicleFile("a") != o.VehicleFile("b")) {
+    auto name = [](const std::string& f) { return f.empty() ? std::string("(sim default)") : f; };
+    out << "  vehicle: A " << name(o.VehicleFile("a")) << ", B " << name(o.VehicleFile("b"))
+        << "; plant " << (o.plant_vehicle_file.empty() ? std::string("(each side's vehicle)") : o.plant_vehicle_file)
+        << "\n";
+  }
   // Outcomes per side first: the metrics cover only the samples while nominal or in caution, so a
   // side that stopped early (or left the track) is measured over a shorter stretch.
   for (const char* side : {"a", "b"}) {

@@ -35,6 +35,10 @@ struct AbOptions {
   int jobs = 0;                      ///< parallel processes; 0 = std::thread::hardware_concurrency()
   // Shared conditions, passed to every run ("" / NaN / 0 = the sim command's default).
   std::string track_file, raceline_file, vehicle_file, plant_vehicle_file, sim_file, supervisor_file;
+  /// The vehicle file side A's / B's stack uses (sim --vehicle); "" = vehicle_file. With both set
+  /// to different files and one plant_vehicle_file, the A/B compares one controller with two
+  /// parameter sets (for example the prior and an identified vehicle) on the same simulated car.
+  std::string vehicle_file_a, vehicle_file_b;
   int laps = 1;                      ///< >= 1
   double v_max_mps = std::numeric_limits<double>::quiet_NaN();
   double max_time_s = std::numeric_limits<double>::quiet_NaN();
@@ -43,6 +47,13 @@ struct AbOptions {
   std::vector<std::string> extra_sim_args;  ///< appended verbatim to every run (e.g. --no-noise)
   double confidence = 0.95;          ///< level of the paired intervals, in (0, 1)
 
+  /// The stack's vehicle file of side "a" or "b" as passed to sim ("" = the sim default).
+  const std::string& VehicleFile(const std::string& side) const;
+
+  /// Checks the values, and that every file option that is set names an existing file (relative
+  /// paths from the current directory, as the children resolve them); the message names the
+  /// option and the path. Controllers are not checked here (a name in config/controllers/ is
+  /// resolved by sim; a missing one fails that side's runs).
   bool IsValid(std::string* why) const;
 };
 

@@ -120,6 +120,91 @@ TEST(AbRunnerTest, TwoTuningsDifferAndAFailedRunIsReported) {
   EXPECT_EQ(j["runs"][1]["completed"], false);
 }
 
+TEST(AbRunnerTest, EachSideRunsItsOwnStackVehicleOnOnePlant) {
+  // Same controller on both sides, one plant (av24.yaml); B's stack believes a steering ratio of
+  // 16.5 instead of 15 (written here from av24.yaml): through the CAN path (sim's default) it sends
+  // steering-wheel angles 10 % too large for the plant's ratio.
+  const std::string src = std::string(CHICANE_SOURCE_DIR) + "/config/av24.yaml";
+  AbOptions o = ShortRun("per_side_vehicle", "pp", "pp");
+  o.seeds = 1;
+  std::ifstream in(src);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::string key = "ratio: 15.0";
+  const std::size_t at = yaml.find(key);
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, key.size(), "ratio: 16.5");
+  fs::create_directories(o.out_dir);
+  const std::string b_vehicle = o.out_dir + "/steering_ratio_16_5.yaml";
+  std::ofstream(b_vehicle) << yaml;
+  o.plant_vehicle_file = src;
+  o.vehicle_file_b = b_vehicle;  // A: vehicle_file_a and vehicle_file empty = sim's default av24.yaml
+  EXPECT_EQ(o.VehicleFile("a"), "");
+  EXPECT_EQ(o.VehicleFile("b"), b_vehicle);
+  const AbResult r = RunAb(o, nullptr);
+  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.runs.size(), 2u);
+  // What the child processes report having loaded: each side its own stack file, one plant.
+  const AbRun& ra = r.runs[0];
+  const AbRun& rb = r.runs[1];
+  EXPECT_EQ(fs::path(ra.summary.value("vehicle_file", std::string())).filename(), "av24.yaml");
+  EXPECT_EQ(rb.summary.value("vehicle_file", std::string()), b_vehicle);
+  EXPECT_EQ(ra.summary.value("plant_vehicle_file", std::string()), src);
+  EXPECT_EQ(rb.summary.value("plant_vehicle_file", std::string()), src);
+  auto has_arg_pair = [](const AbRun& run, const std::string& flag, const std::string& value) {
+    for (std::size_t i = 0; i + 1 < run.argv.size(); ++i)
+      if (run.argv[i] == flag && run.argv[i + 1] == value) return true;
+    return false;
+  };
+  EXPECT_TRUE(has_arg_pair(rb, "--vehicle", b_vehicle));
+  for (const std::string& arg : ra.argv) EXPECT_NE(arg, "--vehicle");
+  // The plant steers B's car 10 % more than pure pursuit asked for: a different path.
+  const AbMetric& xte = Metric(r, "xte_rms_m");
+  EXPECT_TRUE(std::isfinite(xte.a[0]) && std::isfinite(xte.b[0]));
+  EXPECT_NE(xte.a[0], xte.b[0]);
+  // ab.json records each side's files, as given and as the runs resolved them.
+  const nlohmann::json j = AbResultJson(o, r);
+  EXPECT_EQ(j["a"]["vehicle_file"], "");
+  EXPECT_EQ(j["b"]["vehicle_file"], b_vehicle);
+  EXPECT_EQ(j["b"]["vehicle_file_used"], b_vehicle);
+  EXPECT_EQ(j["a"]["plant_vehicle_file"], src);
+  EXPECT_EQ(j["b"]["plant_vehicle_file_used"], src);
+  EXPECT_EQ(j["conditions"]["vehicle_file_b"], b_vehicle);
+  std::ostringstream table;
+  PrintAbTable(o, r, table);
+  EXPECT_NE(table.str().find("vehicle: A (sim default), B " + b_vehicle + "; plant " + src), std::string::npos)
+      << table.str();
+}
+
+TEST(AbOptionsTest, MissingFilesAreNamedWithTheirOption) {
+  AbOptions o;
+  o.out_dir = testing::TempDir() + "/chicane_ab_missing";
+  fs::remove_all(o.out_dir);
+  std::string why;
+  o.vehicle_file_b = "no_such_dir/identified.yaml";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "--b-vehicle no_such_dir/identified.yaml: no such file");
+  try {
+    RunAb(o, nullptr);
+    ADD_FAILURE() << "RunAb accepted a missing --b-vehicle";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--b-vehicle no_such_dir/identified.yaml"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(o.out_dir + "/b"));  // nothing was started
+  o.vehicle_file_b.clear();
+  o.vehicle_file_a = o.out_dir;  // a directory is not a vehicle file
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "--a-vehicle " + o.out_dir + ": no such file");
+  o.vehicle_file_a.clear();
+  o.plant_vehicle_file = "missing_plant.yaml";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "--plant-vehicle missing_plant.yaml: no such file");
+  o.plant_vehicle_file = std::string(CHICANE_SOURCE_DIR) + "/config/av24_purdue_tyres.yaml";
+  o.vehicle_file_a = std::string(CHICANE_SOURCE_DIR) + "/config/av24.yaml";
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
 TEST(AbOptionsTest, Validation) {
   AbOptions o;
   std::string why;

@@ -144,6 +144,36 @@ TEST(ClosedLoopCanWriter, HeldSteeringStopTightensTheLineAndLeavesTheTrack) {
   EXPECT_GT(log.back().cross_track_error_m, 3.0);  // left of the raceline: the inside of the turn
 }
 
+TEST(ClosedLoopCanWriter, FreezeAnywhereOnTheFirstKilometreWithAndWithoutTheWriter) {
+  // The paper's freeze (2 s) at nine places from the straight through turn 1, the short chute and
+  // turn 2 at 56 m/s (docs/notes/issue-7.md has the table). Without the writer every stop is the
+  // Raptor's emergency and spins; with it none spins, none is an emergency, and at most one of the
+  // nine ends with the car's edge past the track's (it follows the stack's last plan open loop in
+  // position: turn 2's raceline passes ~1 m from the inside edge).
+  int writer_off_track = 0;
+  for (int k = 0; k < 9; ++k) {
+    const std::string fault = "stack-freeze@" + std::to_string(4 + 2 * k) + "+2";
+    SCOPED_TRACE(fault);
+    std::vector<LogRow> log;
+    const ClosedLoopSummary off = RunLoop(Options(false, {fault}, 60.0), &log);
+    double spin = 0.0;
+    for (const LogRow& r : log) spin = std::max(spin, std::abs(r.heading_error_rad));
+    EXPECT_FALSE(std::isnan(off.raptor_emergency_t_s));
+    EXPECT_GT(spin, 1.0);
+    const ClosedLoopSummary on = RunLoop(Options(true, {fault}, 60.0), &log);
+    spin = 0.0;
+    for (const LogRow& r : log) spin = std::max(spin, std::abs(r.heading_error_rad));
+    EXPECT_TRUE(std::isnan(on.raptor_emergency_t_s));
+    EXPECT_FALSE(std::isnan(on.can_writer_stop_t_s));
+    EXPECT_LT(spin, 0.05);
+    EXPECT_LT(std::abs(on.final_speed_mps), 0.1);
+    EXPECT_NEAR(on.stop_distance_m, 165.0, 10.0);
+    if (on.left_track) ++writer_off_track;
+    EXPECT_GT(on.min_boundary_margin_m, -0.3);
+  }
+  EXPECT_LE(writer_off_track, 1);
+}
+
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;

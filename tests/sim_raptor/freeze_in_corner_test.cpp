@@ -98,7 +98,10 @@ CornerResult RunCorner(bool with_writer, double speed_mps, double steer_rad,
     }
     RaptorPlantFeedback fb;
     fb.vehicle_speed_mps = plant_running ? x[models::kVx] : speed_mps;
-    fb.wheel_speed_FL_mps = fb.wheel_speed_FR_mps = fb.wheel_speed_RL_mps = fb.wheel_speed_RR_mps = fb.vehicle_speed_mps;
+    // Rolling wheels: each side's speed differs by the yaw rate times half the track.
+    const double half_track_yaw = plant_running ? 0.5 * vp.track_width_m * x[models::kYawRate] : 0.0;
+    fb.wheel_speed_FL_mps = fb.wheel_speed_RL_mps = fb.vehicle_speed_mps - half_track_yaw;
+    fb.wheel_speed_FR_mps = fb.wheel_speed_RR_mps = fb.vehicle_speed_mps + half_track_yaw;
     fb.steering_road_wheel_rad = x[models::kSteer];
     fb.brake_front_kPa = x[models::kBrakeFront];
     fb.brake_rear_kPa = x[models::kBrakeRear];
@@ -177,6 +180,29 @@ TEST(FreezeInCorner, WriterStopsWithoutSpinWhereTheEmergencyShutdownSpins) {
   // Held steering tightens the path as the speed falls: the car ends inside its arc, not outside.
   EXPECT_LE(cure.max_radial_deviation_m, 0.5);
   EXPECT_GT(cure.min_radial_deviation_m, -20.0);
+}
+
+// The writer's curvature-holding stop (CanWriterOptions::stop_curvature_*, what `chicane sim`
+// uses): the yaw rate from the rear wheel speeds keeps the car on its arc while it brakes, even
+// at 1000 kPa, where the held steering ends 13 m inside at 600 kPa.
+TEST(FreezeInCorner, CurvatureHoldingStopStaysOnTheArc) {
+  const models::VehicleParams vp = models::LoadVehicleParams(testing::RepoPath("config/av24.yaml"));
+  actuation::CanWriterOptions wo;
+  wo.stop_brake_kPa = 1000.0;
+  wo.stop_curvature_track_m = vp.track_width_m;
+  wo.stop_curvature_wheelbase_m = vp.wheelbase_m();
+  const CornerResult held = RunCorner(true, 50.0, 0.012);
+  const CornerResult hold = RunCorner(true, 50.0, 0.012, wo);
+  if (std::getenv("CHICANE_VERBOSE") != nullptr)
+    std::printf("curvature hold: max sideslip %.3f rad, radial deviation [%.1f, %.1f] m, stop %.0f m\n", hold.max_sideslip_rad,
+                hold.min_radial_deviation_m, hold.max_radial_deviation_m, hold.stop_distance_m);
+  EXPECT_FALSE(hold.emergency);
+  EXPECT_LT(hold.max_sideslip_rad, 0.05);
+  EXPECT_LT(hold.final_speed_mps, 1.0);
+  EXPECT_LT(hold.stop_distance_m, held.stop_distance_m - 30.0);  // 1000 kPa instead of 600
+  EXPECT_GT(hold.min_radial_deviation_m, -3.0);
+  EXPECT_LT(hold.max_radial_deviation_m, 3.0);
+  EXPECT_LT(held.min_radial_deviation_m, -6.0);
 }
 
 }  // namespace

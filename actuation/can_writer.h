@@ -7,7 +7,9 @@
 //    the ct_report heartbeat advanced by one, and sent at once; no fresh command, no new counter;
 //  - when no fresh command has arrived for command_timeout_s (set it well below the Raptor's
 //    watchdog timeout), the writer latches a controlled stop and drives it itself every
-//    stop_period_s: throttle 0, steering held at the last fresh command, brake ramped from the last
+//    stop_period_s: throttle 0, steering held at the last fresh command (or, with
+//    stop_curvature_track_m > 0, steered to hold the path curvature measured from the wheel speeds
+//    or to follow the stack's last curvature plan), brake ramped from the last
 //    command to stop_brake_kPa, the gear held, and the operator shutdown request set, so that the
 //    ct_state machine asks for a controlled shutdown once the car is slow. Its own stop commands
 //    advance the counters, so the Raptor sees a live computer doing a controlled stop instead of a

@@ -46,7 +46,8 @@ SignalRef ReadRef(const std::string& file, const std::string& key, const YAML::N
 }
 
 double PositiveDouble(const std::string& file, const YAML::Node& v, const std::string& key) {
-  const double d = common::ReadNumber(file, v, key, 0.0, std::numeric_limits<double>::max());
+  const double d = common::ReadNumber(file, v, key, std::numeric_limits<double>::lowest(),
+                                      std::numeric_limits<double>::max());
   if (!(d > 0.0)) common::FailKey(file, v, key, "must be a positive number");
   return d;
 }

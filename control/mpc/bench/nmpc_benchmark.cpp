@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <deque>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "control/mpc/bench/oval_track.h"
@@ -38,9 +39,19 @@ void IntegrateWorld(const models::VehicleParams& p, const models::Input<double>&
   *x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
-/// CHICANE_NMPC_BENCH_THREADS overrides NmpcOptions::derivative_threads (default 2).
+/// Option overrides for experiments: CHICANE_NMPC_BENCH_THREADS (derivative_threads, default 2),
+/// CHICANE_NMPC_BENCH_N (horizon_steps), CHICANE_NMPC_BENCH_DT_MS (interval_s in ms),
+/// CHICANE_NMPC_BENCH_SUBSTEPS (substeps_per_interval). Invalid combinations abort the run.
 void ApplyThreadsFromEnvironment(NmpcOptions* opt) {
   if (const char* env = std::getenv("CHICANE_NMPC_BENCH_THREADS")) opt->derivative_threads = std::max(1, std::atoi(env));
+  if (const char* env = std::getenv("CHICANE_NMPC_BENCH_N")) opt->horizon_steps = std::atoi(env);
+  if (const char* env = std::getenv("CHICANE_NMPC_BENCH_DT_MS")) opt->interval_s = 1e-3 * std::atof(env);
+  if (const char* env = std::getenv("CHICANE_NMPC_BENCH_SUBSTEPS")) opt->substeps_per_interval = std::atoi(env);
+  std::string error;
+  if (!opt->IsValid(&error)) {
+    std::fprintf(stderr, "nmpc_benchmark: options from the environment: %s\n", error.c_str());
+    std::exit(2);
+  }
 }
 
 double Quantile(std::vector<double> v, double q) {
@@ -143,6 +154,10 @@ void BM_NmpcOvalLap(benchmark::State& state) {
     }
     const double n = static_cast<double>(cycles);
     state.counters["solves"] = n;
+    state.counters["horizon_steps"] = opt.horizon_steps;
+    state.counters["interval_ms"] = 1e3 * opt.interval_s;
+    state.counters["substeps"] = opt.substeps_per_interval;
+    state.counters["derivative_threads"] = opt.derivative_threads;
     state.counters["median_ms"] = Quantile(solve_ms, 0.5);
     state.counters["p99_ms"] = Quantile(solve_ms, 0.99);
     state.counters["max_ms"] = Quantile(solve_ms, 1.0);

@@ -1,5 +1,7 @@
 #include "control/mpc/model_error_estimator.h"
 
+#include "common/option_check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -9,14 +11,7 @@
 namespace chicane::control::mpc {
 namespace {
 
-bool InRange(double v, double lo, double hi, bool lo_open, const char* key, std::string* error) {
-  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
-  if (!ok && error != nullptr) {
-    *error = std::string(key) + ": " + std::to_string(v) + " outside " + (lo_open ? "(" : "[") + std::to_string(lo) +
-             ", " + std::to_string(hi) + "]";
-  }
-  return ok;
-}
+using common::OptionInRange;
 
 // Path-state slot of each dynamic filter state (n, mu, vx, vy, r).
 constexpr int kSlot[5] = {kN, kMu, models::kVx, models::kVy, models::kYawRate};
@@ -36,29 +31,29 @@ const char* ToString(ModelErrorCode c) {
 }
 
 bool ModelErrorEstimatorOptions::IsValid(std::string* error) const {
-  return InRange(lateral_sigma_m, 0.0, 10.0, true, "lateral_sigma_m", error) &&
-         InRange(heading_sigma_rad, 0.0, 1.0, true, "heading_sigma_rad", error) &&
-         InRange(speed_sigma_mps, 0.0, 10.0, true, "speed_sigma_mps", error) &&
-         InRange(yaw_rate_sigma_radps, 0.0, 1.0, true, "yaw_rate_sigma_radps", error) &&
-         InRange(lateral_accel_sigma_mps2, 0.0, 10.0, false, "lateral_accel_sigma_mps2", error) &&
-         InRange(lateral_process_sigma_m, 0.0, 10.0, true, "lateral_process_sigma_m", error) &&
-         InRange(heading_process_sigma_rad, 0.0, 1.0, true, "heading_process_sigma_rad", error) &&
-         InRange(speed_process_sigma_mps, 0.0, 10.0, true, "speed_process_sigma_mps", error) &&
-         InRange(lateral_speed_process_sigma_mps, 0.0, 10.0, true, "lateral_speed_process_sigma_mps", error) &&
-         InRange(yaw_rate_process_sigma_radps, 0.0, 1.0, true, "yaw_rate_process_sigma_radps", error) &&
-         InRange(vx_accel_walk_sigma_mps2, 0.0, 100.0, true, "vx_accel_walk_sigma_mps2", error) &&
-         InRange(vy_accel_walk_sigma_mps2, 0.0, 100.0, true, "vy_accel_walk_sigma_mps2", error) &&
-         InRange(yaw_accel_walk_sigma_radps2, 0.0, 100.0, true, "yaw_accel_walk_sigma_radps2", error) &&
-         InRange(initial_lateral_speed_sigma_mps, 0.0, 10.0, true, "initial_lateral_speed_sigma_mps", error) &&
-         InRange(initial_accel_sigma_mps2, 0.0, 100.0, true, "initial_accel_sigma_mps2", error) &&
-         InRange(initial_yaw_accel_sigma_radps2, 0.0, 100.0, true, "initial_yaw_accel_sigma_radps2", error) &&
-         InRange(max_vx_accel_mps2, 0.0, 50.0, false, "max_vx_accel_mps2", error) &&
-         InRange(max_vy_accel_mps2, 0.0, 50.0, false, "max_vy_accel_mps2", error) &&
-         InRange(max_yaw_accel_radps2, 0.0, 50.0, false, "max_yaw_accel_radps2", error) &&
-         InRange(max_lateral_speed_mps, 0.0, 50.0, true, "max_lateral_speed_mps", error) &&
-         InRange(gate_sigma, 0.0, 100.0, true, "gate_sigma", error) &&
-         InRange(static_cast<double>(max_rejected_cycles), 1.0, 1000.0, false, "max_rejected_cycles", error) &&
-         InRange(max_step_s, 0.0, 10.0, true, "max_step_s", error);
+  return OptionInRange(lateral_sigma_m, 0.0, 10.0, true, "lateral_sigma_m", error) &&
+         OptionInRange(heading_sigma_rad, 0.0, 1.0, true, "heading_sigma_rad", error) &&
+         OptionInRange(speed_sigma_mps, 0.0, 10.0, true, "speed_sigma_mps", error) &&
+         OptionInRange(yaw_rate_sigma_radps, 0.0, 1.0, true, "yaw_rate_sigma_radps", error) &&
+         OptionInRange(lateral_accel_sigma_mps2, 0.0, 10.0, false, "lateral_accel_sigma_mps2", error) &&
+         OptionInRange(lateral_process_sigma_m, 0.0, 10.0, true, "lateral_process_sigma_m", error) &&
+         OptionInRange(heading_process_sigma_rad, 0.0, 1.0, true, "heading_process_sigma_rad", error) &&
+         OptionInRange(speed_process_sigma_mps, 0.0, 10.0, true, "speed_process_sigma_mps", error) &&
+         OptionInRange(lateral_speed_process_sigma_mps, 0.0, 10.0, true, "lateral_speed_process_sigma_mps", error) &&
+         OptionInRange(yaw_rate_process_sigma_radps, 0.0, 1.0, true, "yaw_rate_process_sigma_radps", error) &&
+         OptionInRange(vx_accel_walk_sigma_mps2, 0.0, 100.0, true, "vx_accel_walk_sigma_mps2", error) &&
+         OptionInRange(vy_accel_walk_sigma_mps2, 0.0, 100.0, true, "vy_accel_walk_sigma_mps2", error) &&
+         OptionInRange(yaw_accel_walk_sigma_radps2, 0.0, 100.0, true, "yaw_accel_walk_sigma_radps2", error) &&
+         OptionInRange(initial_lateral_speed_sigma_mps, 0.0, 10.0, true, "initial_lateral_speed_sigma_mps", error) &&
+         OptionInRange(initial_accel_sigma_mps2, 0.0, 100.0, true, "initial_accel_sigma_mps2", error) &&
+         OptionInRange(initial_yaw_accel_sigma_radps2, 0.0, 100.0, true, "initial_yaw_accel_sigma_radps2", error) &&
+         OptionInRange(max_vx_accel_mps2, 0.0, 50.0, false, "max_vx_accel_mps2", error) &&
+         OptionInRange(max_vy_accel_mps2, 0.0, 50.0, false, "max_vy_accel_mps2", error) &&
+         OptionInRange(max_yaw_accel_radps2, 0.0, 50.0, false, "max_yaw_accel_radps2", error) &&
+         OptionInRange(max_lateral_speed_mps, 0.0, 50.0, true, "max_lateral_speed_mps", error) &&
+         OptionInRange(gate_sigma, 0.0, 100.0, true, "gate_sigma", error) &&
+         OptionInRange(static_cast<double>(max_rejected_cycles), 1.0, 1000.0, false, "max_rejected_cycles", error) &&
+         OptionInRange(max_step_s, 0.0, 10.0, true, "max_step_s", error);
 }
 
 ModelErrorEstimator::ModelErrorEstimator(const ModelErrorEstimatorOptions& options) : opt_(options) {

@@ -4,7 +4,7 @@
 # against the offset-free NMPC (config/controllers/mpc.yaml) on the embedded IMS track and raceline,
 # 3 noise seeds, one lap at 56 m/s, on a plant whose tyres are 10 % below what both controllers
 # believe (config/av24_tyres_minus10.yaml); prints the paired table, writes out/ab/. The MPC costs
-# about 3 min CPU per lap on a 2.1 GHz core, so this takes about 6 min on an idle 2-core machine.
+# about 2.5 min CPU per lap on a 2.1 GHz core: about 6.5 min on a 2-core machine, build included.
 # Extra arguments replace the default subcommand, e.g. scripts/run.sh maneuver step-steer --speed 40
 set -euo pipefail
 cd "$(dirname "$0")/.."
